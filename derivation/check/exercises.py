@@ -10,7 +10,9 @@ Every chapter ends with exercises; a cell holds the student's answer and calls
 ✓ I_1red: correct.
 
 The feedback never prints the expected value; its text is deterministic (no
-addresses, no randomness), so stored notebook outputs compare exactly. A formula is
+addresses, no randomness), so stored notebook outputs compare exactly. In the student
+edition the expected value is withheld (``expected=...``, the grader recomputes it): the
+answer is then only read, and a placeholder ``...`` is "no answer yet", never an error. A formula is
 read by the safe parser (a parse error is feedback with the caret, never an
 exception) and compared in the vocabulary of a model (by default the DHMU of the
 paper: ``omega_1`` is ``phi_1'``, ``I_2red`` may stand for its sum in an equation).
@@ -43,11 +45,16 @@ __all__ = ["Feedback", "check_value", "check_expression"]
 class Feedback:
     """The verdict on one answer: ``correct`` and a ``message`` in a sentence or two.
 
-    Truthy when correct, so ``assert check_value(...)`` works in tests.
+    Truthy when correct, so ``assert check_value(...)`` works in tests. ``kinds`` is the
+    diagnosis a grader's partial credit reads: ``"unanswered"``, ``"withheld"`` (expected
+    value not given), ``"unreadable"``, the kinds of the findings (``"factor"``,
+    ``"missing_term"``, ... of :data:`~derivation.check.findings.KINDS`) or, for a
+    number, ``"rounding"``, ``"ratio"`` (off by a typical factor), ``"close"``, ``"off"``.
     """
 
     correct: bool
     message: str
+    kinds: tuple = ()
 
     def __bool__(self) -> bool:
         return self.correct
@@ -70,6 +77,7 @@ class Feedback:
 
 
 _NO_ANSWER = "no answer yet: replace the ... by your answer and run the cell again."
+_WITHHELD = "it is checked when your work is graded."
 BUDGET = 3.0  #: seconds one check may take
 
 
@@ -120,46 +128,69 @@ def check_value(answer, expected, *, name: str, unit: str = "", rel_tol: float =
         raise ValueError("name: expected a non-empty str naming the quantity")
     if not (isinstance(rel_tol, (int, float)) and 0 < rel_tol < 1):
         raise ValueError(f"rel_tol: expected a number with 0 < rel_tol < 1, got {rel_tol!r}")
+    if expected is Ellipsis:
+        return _withheld_value(answer, name, unit)
     try:
         exp = float(expected)
     except (TypeError, ValueError):
         raise ValueError(f"expected: a number is needed, got {expected!r}") from None
     if not math.isfinite(exp):
         raise ValueError(f"expected: a finite number is needed, got {expected!r}")
-    if answer is None or answer is Ellipsis:
-        return Feedback(False, f"{name}: {_NO_ANSWER}")
-    try:
-        ans = _as_number(answer)
-    except ParseError as exc:
-        return Feedback(False, f"{name}: could not read your answer as a number.\n{exc}")
-    except (TypeError, ValueError, OverflowError) as exc:
-        return Feedback(False, f"{name}: could not read your answer as a number ({exc}).")
-    if not math.isfinite(ans):
-        return Feedback(False, f"{name}: your answer is {ans}, not a finite number.")
+    ans = _read_number(answer, name)
+    if isinstance(ans, Feedback):
+        return ans
     unit_text = f" {unit}" if unit else ""
     if abs(ans - exp) <= rel_tol * abs(exp) or (exp == 0 and abs(ans) <= rel_tol):
         return Feedback(True, f"{name}: correct.")
     if exp == 0:
         return Feedback(False, f"{name}: not yet. The expected value is zero (within "
-                        f"{rel_tol:g}{unit_text}).")
+                        f"{rel_tol:g}{unit_text}).", ("off",))
     order = math.floor(math.log10(abs(exp)))
     head = f"{name}: not yet. The expected value is of the order of 10^{order}{unit_text}."
     digits = rounding(answer, ans, exp)
     if digits is not None:
         return Feedback(False, f"{head} Yours is the expected value rounded to {digits} "
                         f"significant digits: give more digits (the tolerance is "
-                        f"{rel_tol:.2g}).")
+                        f"{rel_tol:.2g}).", ("rounding",))
     explained = explain_ratio(ans / exp, factors)
     if explained:
-        return Feedback(False, f"{head} {explained}")
+        return Feedback(False, f"{head} {explained}", ("ratio",))
     if abs(ans / exp - 1) <= 0.1:
         return Feedback(False, f"{head} Yours is close (within 10 %) but off by more than the "
                         f"tolerance of {rel_tol:.2g} and more than rounding: a small term or "
-                        "one of the values you used is off.")
+                        "one of the values you used is off.", ("close",))
     how = "too large" if abs(ans) > abs(exp) else "too small"
     sign = " and has the wrong sign" if ans * exp < 0 else ""
     return Feedback(False, f"{head} Yours is {how}{sign}, by no typical factor (2, 1/2, a unit "
-                    "conversion, a prefix): check the formula.")
+                    "conversion, a prefix): check the formula.", ("off",))
+
+
+def _read_number(answer, name: str):
+    """The answer as a finite float, or the Feedback that says why it is none."""
+    if answer is None or answer is Ellipsis:
+        return Feedback(False, f"{name}: {_NO_ANSWER}", ("unanswered",))
+    try:
+        ans = _as_number(answer)
+    except ParseError as exc:
+        return Feedback(False, f"{name}: could not read your answer as a number.\n{exc}",
+                        ("unreadable",))
+    except (TypeError, ValueError, OverflowError) as exc:
+        return Feedback(False, f"{name}: could not read your answer as a number ({exc}).",
+                        ("unreadable",))
+    if not math.isfinite(ans):
+        return Feedback(False, f"{name}: your answer is {ans}, not a finite number.",
+                        ("unreadable",))
+    return ans
+
+
+def _withheld_value(answer, name: str, unit: str) -> Feedback:
+    """The student edition's verdict: the answer read, the expected value not known."""
+    ans = _read_number(answer, name)
+    if isinstance(ans, Feedback):
+        return ans
+    unit_text = f" {unit}" if unit else ""
+    return Feedback(False, f"{name}: your answer {ans:.6g}{unit_text} is read; {_WITHHELD}",
+                    ("withheld",))
 
 
 def _read(answer, what: str):
@@ -201,15 +232,29 @@ def check_expression(answer, expected, *, name: str, symbols=None, model=None) -
     """
     if not isinstance(name, str) or not name:
         raise ValueError("name: expected a non-empty str naming the quantity")
-    raw_ref, _ = _read(expected, "expected")
     voc = vocabulary(model_of(model))
     if answer is None or answer is Ellipsis:
-        return Feedback(False, f"{name}: {_NO_ANSWER}")
+        return Feedback(False, f"{name}: {_NO_ANSWER}", ("unanswered",))
+    if expected is Ellipsis:
+        return _withheld_expression(answer, name, voc)
+    raw_ref, _ = _read(expected, "expected")
     try:
         with budget(BUDGET):
             return _compare(answer, raw_ref, name, symbols, voc)
     except TooComplex as exc:
-        return Feedback(False, f"{name}: {exc}; write it shorter.")
+        return Feedback(False, f"{name}: {exc}; write it shorter.", ("too_large",))
+
+
+def _withheld_expression(answer, name: str, voc) -> Feedback:
+    """The student edition's verdict on a formula: read, not compared."""
+    try:
+        raw, _ = _read(answer, "answer")
+        voc.resolve(normalize(raw))
+    except ParseError as exc:
+        return Feedback(False, f"{name}: could not read your answer.\n{exc}", ("unreadable",))
+    except (TypeError, ValueError, Unresolved) as exc:
+        return Feedback(False, f"{name}: could not read your answer: {exc}.", ("unreadable",))
+    return Feedback(False, f"{name}: your answer is read; {_WITHHELD}", ("withheld",))
 
 
 def _compare(answer, raw_ref, name, symbols, voc) -> Feedback:
@@ -220,17 +265,17 @@ def _compare(answer, raw_ref, name, symbols, voc) -> Feedback:
         raw, statement = _read(answer, "answer")
         ans = voc.resolve(normalize(raw))
     except ParseError as exc:
-        return Feedback(False, f"{name}: could not read your answer.\n{exc}")
+        return Feedback(False, f"{name}: could not read your answer.\n{exc}", ("unreadable",))
     except (TypeError, ValueError, Unresolved) as exc:
-        return Feedback(False, f"{name}: could not read your answer: {exc}.")
+        return Feedback(False, f"{name}: could not read your answer: {exc}.", ("unreadable",))
     names = sorted(s.name for s in ans.free_symbols)
     if allowed is not None and (unknown := [n for n in names if n not in allowed]):
         return Feedback(False, f"{name}: unknown symbol(s) {', '.join(unknown)}; use "
-                        f"{', '.join(sorted(allowed))}.")
+                        f"{', '.join(sorted(allowed))}.", ("unknown_name",))
     is_eq = isinstance(ref, sp.Eq)
     if isinstance(ans, sp.Eq) != is_eq:
         want = "an equation (with =)" if is_eq else "an expression (no =)"
-        return Feedback(False, f"{name}: write {want}.")
+        return Feedback(False, f"{name}: write {want}.", ("form",))
     show = shower_for(statement, set(names), voc,
                       context={s.name for s in ref.free_symbols} - set(voc.base))
     renames = {sp.Symbol(k): v for k, v in voc.aliases.items()}
@@ -239,7 +284,7 @@ def _compare(answer, raw_ref, name, symbols, voc) -> Feedback:
     d_ans = ans.lhs - ans.rhs if is_eq else ans
     d_ref = ref.lhs - ref.rhs if is_eq else ref
     if is_eq and d_ans == 0:
-        return Feedback(False, f"{name}: both sides of your equation are the same.")
+        return Feedback(False, f"{name}: both sides of your equation are the same.", ("form",))
     match = proportional(d_ans, d_ref, sampler) if is_eq else identically_zero(
         d_ans - d_ref, sampler)
     if match.ok and confirm(d_ans, d_ref, positive, scale=is_eq) is False:
@@ -278,4 +323,5 @@ def _not_yet(name, ans, ref, d_ans, d_ref, is_eq, positive, voc, show, sampler) 
             hints.append(h)
     text = f"{name}: not yet." + "".join(f"\n- {line}" for line in lines)
     text += "".join(f"\nHint: {h}" for h in hints[:2])
-    return Feedback(False, text)
+    kinds = tuple(f.kind for f in units[:2]) + tuple(f.kind for f in findings[:4])
+    return Feedback(False, text, kinds + (("extra_name",) if extra else ()) or ("off",))
