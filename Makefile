@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip install --quiet --disable-pip-version-check -c constraints.txt
 
-.PHONY: run test lint book clean
+.PHONY: run test lint book student course clean
 
 $(VENV)/.core: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -30,5 +30,13 @@ test: $(VENV)/.dev
 book: $(VENV)/.dev
 	$(PY) book/build.py
 
+## the student edition in build/student: notebooks without answers and their offline book
+student: $(VENV)/.dev
+	$(PY) course/edition.py student
+
+## nbgrader's source folder course/source (one assignment per chapter; see course/)
+course: $(VENV)/.dev
+	$(PY) course/edition.py source
+
 clean:
-	rm -rf $(VENV) book/_build book/node_modules .pytest_cache
+	rm -rf $(VENV) book/_build book/node_modules .pytest_cache build course/source

@@ -12,8 +12,10 @@ Steps:
 4. A check that every page loads its scripts and stylesheets from the site itself, never
    from the internet, and that the MathJax file it loads exists.
 
-Usage: ``python book/build.py [--path-output DIR]``; the site lands in
-``DIR/_build/html`` (default ``book/_build/html``).
+Usage: ``python book/build.py [--path-output DIR] [--root ROOT]``; the site lands in
+``DIR/_build/html`` (default ``book/_build/html``). ``--root`` builds another tree of the
+same shape (``ROOT/book/_config.yml``, ``ROOT/book/_toc.yml``, ``ROOT/notebooks``): the
+student edition of ``course/edition.py``.
 """
 
 from __future__ import annotations
@@ -63,16 +65,16 @@ def _mathjax_version() -> str:
     return json.loads(package.read_text())["version"] if package.is_file() else ""
 
 
-def run_jupyter_book(path_output: Path) -> Path:
-    """Run ``jupyter-book build`` from scratch and return the HTML directory."""
+def run_jupyter_book(path_output: Path, root: Path = ROOT) -> Path:
+    """Run ``jupyter-book build`` of the book at ``root`` from scratch; the HTML directory."""
     build_dir = path_output / "_build"
     for stale in (build_dir / "html", build_dir / ".doctrees", build_dir / "jupyter_execute"):
         shutil.rmtree(stale, ignore_errors=True)  # a full build takes seconds, and is never stale
     jupyter_book = Path(sys.executable).with_name("jupyter-book")
-    cmd = [str(jupyter_book), "build", str(ROOT), "--path-output", str(path_output),
-           "--config", str(BOOK / "_config.yml"), "--toc", str(BOOK / "_toc.yml"),
-           "--warningiserror", "--keep-going", "--quiet"]
-    if subprocess.run(cmd, cwd=ROOT).returncode != 0:
+    cmd = [str(jupyter_book), "build", str(root), "--path-output", str(path_output),
+           "--config", str(root / "book" / "_config.yml"), "--toc",
+           str(root / "book" / "_toc.yml"), "--warningiserror", "--keep-going", "--quiet"]
+    if subprocess.run(cmd, cwd=root).returncode != 0:
         raise BookBuildError(f"jupyter-book build failed (see the messages above): {cmd}")
     return build_dir / "html"
 
@@ -127,10 +129,10 @@ def check_offline(html: Path) -> int:
     return pages
 
 
-def build(path_output: Path = BOOK) -> Path:
-    """Build the book into ``path_output/_build/html`` and return that directory."""
+def build(path_output: Path = BOOK, root: Path = ROOT) -> Path:
+    """Build the book at ``root`` into ``path_output/_build/html``; return that directory."""
     es5 = vendor_mathjax()
-    html = run_jupyter_book(Path(path_output).resolve())
+    html = run_jupyter_book(Path(path_output).resolve(), Path(root).resolve())
     shutil.copytree(es5, html / "_static" / "mathjax", dirs_exist_ok=True)
     pages = check_offline(html)
     print(f"book: {pages} pages in {html} (MathJax {_mathjax_version()} vendored, offline)")
@@ -141,9 +143,11 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--path-output", type=Path, default=BOOK,
                         help="the site goes to PATH_OUTPUT/_build/html (default: book)")
+    parser.add_argument("--root", type=Path, default=ROOT,
+                        help="the tree to build (default: the repository)")
     args = parser.parse_args(argv)
     try:
-        build(args.path_output)
+        build(args.path_output, args.root)
     except BookBuildError as err:
         print(f"book/build.py: {err}", file=sys.stderr)
         return 1

@@ -10,9 +10,8 @@ Every chapter ends with exercises; a cell holds the student's answer and calls
 ✓ I_1red: correct.
 
 The feedback never prints the expected value; its text is deterministic (no
-addresses, no randomness), so stored notebook outputs compare exactly. In the student
-edition the expected value is withheld (``expected=...``, the grader recomputes it): the
-answer is then only read, and a placeholder ``...`` is "no answer yet", never an error. A formula is
+addresses, no randomness), so stored notebook outputs compare exactly. A placeholder
+``...`` (or None) as the answer is "no answer yet", never an error. A formula is
 read by the safe parser (a parse error is feedback with the caret, never an
 exception) and compared in the vocabulary of a model (by default the DHMU of the
 paper: ``omega_1`` is ``phi_1'``, ``I_2red`` may stand for its sum in an equation).
@@ -46,10 +45,10 @@ class Feedback:
     """The verdict on one answer: ``correct`` and a ``message`` in a sentence or two.
 
     Truthy when correct, so ``assert check_value(...)`` works in tests. ``kinds`` is the
-    diagnosis a grader's partial credit reads: ``"unanswered"``, ``"withheld"`` (expected
-    value not given), ``"unreadable"``, the kinds of the findings (``"factor"``,
-    ``"missing_term"``, ... of :data:`~derivation.check.findings.KINDS`) or, for a
-    number, ``"rounding"``, ``"ratio"`` (off by a typical factor), ``"close"``, ``"off"``.
+    diagnosis a grader's partial credit reads: ``"unanswered"``, ``"unreadable"``,
+    ``"form"``, the kinds of the findings (``"factor"``, ``"missing_term"``, ... of
+    :data:`~derivation.check.findings.KINDS`) or, for a number, ``"rounding"``,
+    ``"ratio"`` (off by a typical factor), ``"close"``, ``"off"``.
     """
 
     correct: bool
@@ -77,7 +76,6 @@ class Feedback:
 
 
 _NO_ANSWER = "no answer yet: replace the ... by your answer and run the cell again."
-_WITHHELD = "it is checked when your work is graded."
 BUDGET = 3.0  #: seconds one check may take
 
 
@@ -128,8 +126,6 @@ def check_value(answer, expected, *, name: str, unit: str = "", rel_tol: float =
         raise ValueError("name: expected a non-empty str naming the quantity")
     if not (isinstance(rel_tol, (int, float)) and 0 < rel_tol < 1):
         raise ValueError(f"rel_tol: expected a number with 0 < rel_tol < 1, got {rel_tol!r}")
-    if expected is Ellipsis:
-        return _withheld_value(answer, name, unit)
     try:
         exp = float(expected)
     except (TypeError, ValueError):
@@ -183,16 +179,6 @@ def _read_number(answer, name: str):
     return ans
 
 
-def _withheld_value(answer, name: str, unit: str) -> Feedback:
-    """The student edition's verdict: the answer read, the expected value not known."""
-    ans = _read_number(answer, name)
-    if isinstance(ans, Feedback):
-        return ans
-    unit_text = f" {unit}" if unit else ""
-    return Feedback(False, f"{name}: your answer {ans:.6g}{unit_text} is read; {_WITHHELD}",
-                    ("withheld",))
-
-
 def _read(answer, what: str):
     if isinstance(answer, str):
         statements = parse_statements(answer)
@@ -235,26 +221,12 @@ def check_expression(answer, expected, *, name: str, symbols=None, model=None) -
     voc = vocabulary(model_of(model))
     if answer is None or answer is Ellipsis:
         return Feedback(False, f"{name}: {_NO_ANSWER}", ("unanswered",))
-    if expected is Ellipsis:
-        return _withheld_expression(answer, name, voc)
     raw_ref, _ = _read(expected, "expected")
     try:
         with budget(BUDGET):
             return _compare(answer, raw_ref, name, symbols, voc)
     except TooComplex as exc:
         return Feedback(False, f"{name}: {exc}; write it shorter.", ("too_large",))
-
-
-def _withheld_expression(answer, name: str, voc) -> Feedback:
-    """The student edition's verdict on a formula: read, not compared."""
-    try:
-        raw, _ = _read(answer, "answer")
-        voc.resolve(normalize(raw))
-    except ParseError as exc:
-        return Feedback(False, f"{name}: could not read your answer.\n{exc}", ("unreadable",))
-    except (TypeError, ValueError, Unresolved) as exc:
-        return Feedback(False, f"{name}: could not read your answer: {exc}.", ("unreadable",))
-    return Feedback(False, f"{name}: your answer is read; {_WITHHELD}", ("withheld",))
 
 
 def _compare(answer, raw_ref, name, symbols, voc) -> Feedback:

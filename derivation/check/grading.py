@@ -9,19 +9,24 @@ In a notebook's autograder test cell :func:`award` prints the feedback and retur
 points as the cell's value, which nbgrader reads as the cell's (partial) grade:
 
 >>> from derivation.check.exercises import check_expression
->>> award(check_expression("b_1/2 * phi_1'", "b_1 * phi_1'", name="dE_D/dphi_1'"),
-...       points=2, partial={"factor": 0.5})  # doctest: +ELLIPSIS
+>>> answer = "b_1/2 * phi_1'"
+>>> feedback = [check_expression(answer, "b_1 * phi_1'", name="dE_D/dphi_1'")]
+>>> award(feedback, answer, names=["dE_D/dphi_1'"], points=2, partial={"factor": 0.5})
+... # doctest: +ELLIPSIS
 ✗ dE_D/dphi_1': not yet...
 1.0
->>> credit(False, ("factor", "sign"), {"factor": 0.5})
-0.0
+>>> award(..., ..., names=["v"], points=2)  # the student edition, not yet answered
+v: no answer yet: replace the ... by your answer and run the cell again.
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["credit", "award"]
+__all__ = ["credit", "kinds_of", "answered", "award"]
+
+_NO_ANSWER = "no answer yet: replace the ... by your answer and run the cell again."
+_RECORDED = "your answer is recorded; it is checked when your work is graded."
 
 
 def credit(correct: bool, kinds, partial: dict | None = None) -> float:
@@ -36,20 +41,37 @@ def credit(correct: bool, kinds, partial: dict | None = None) -> float:
     return min(max(fraction, 0.0), 1.0)
 
 
-def award(*feedback, points: float, partial: dict | None = None) -> float | None:
-    """Print each feedback and return the points they earn together (each an equal share).
+def kinds_of(result) -> tuple:
+    """The diagnosed kinds of an exercise's Feedback or of a checker's Report."""
+    if hasattr(result, "verdicts"):
+        return tuple(k for v in result.verdicts if not v.correct for k in (v.kinds or (v.kind,)))
+    return tuple(result.kinds)
 
-    ``feedback`` are the :class:`~derivation.check.exercises.Feedback` of one exercise
-    (or one list of them). None while the expected values are withheld (the student
-    edition), so that the cell shows no score.
+
+def answered(*values) -> bool:
+    """No value is the placeholder ``...`` (or None)."""
+    return all(value is not Ellipsis and value is not None for value in values)
+
+
+def award(feedback, *answers, names, points: float, partial: dict | None = None):
+    """Print the verdicts of one exercise and return the points they earn together.
+
+    ``feedback`` is the list of the exercise's Feedback (or Report), each an equal share
+    of ``points``; ``answers`` are the student's values, ``names`` name the checks. An
+    answer still ``...`` gets "no answer yet" and 0 points. Where ``feedback`` is ``...``
+    (the student edition, whose expected values are withheld) nothing is graded and the
+    cell shows no score (None).
     """
-    if len(feedback) == 1 and isinstance(feedback[0], (list, tuple)):
-        feedback = tuple(feedback[0])
-    if not feedback or not points > 0:
-        raise ValueError("award: give at least one feedback and points > 0")
+    if not points > 0:
+        raise ValueError("award: points must be > 0")
+    withheld = feedback is Ellipsis
+    if not answered(*answers):
+        print("\n".join(f"{name}: {_NO_ANSWER}" for name in names))
+        return None if withheld else 0.0
+    if withheld:
+        print("\n".join(f"{name}: {_RECORDED}" for name in names))
+        return None
     for one in feedback:
         print(one)
-    if any("withheld" in one.kinds for one in feedback):
-        return None
-    share = sum(credit(one.correct, one.kinds, partial) for one in feedback) / len(feedback)
+    share = sum(credit(one.correct, kinds_of(one), partial) for one in feedback) / len(feedback)
     return round(points * share, 4)

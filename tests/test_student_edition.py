@@ -1,0 +1,161 @@
+"""The student edition (``make student``) holds no answer, and every chapter runs in it.
+
+SLOW (a few minutes): builds the edition with its book into a temporary folder
+(course/edition.py), then
+
+* collects from the instructor's chapters everything that would give an exercise away:
+  the lines of every solution (between ``### BEGIN SOLUTION`` and ``### END SOLUTION``),
+  of every hidden test (the expected values) and of every instructor-only cell (the first
+  attempts with their checks), and the numbers the solutions print (answer numbers,
+  three or more significant digits), except what the lesson shows a student anyway (the
+  same line or number in a lesson cell, the exercise's statement or its given cell);
+* asserts that none of it is in the student notebooks, in the text of any HTML page of
+  the student book or in its downloadable files;
+* runs every student notebook top to bottom: no cell raises, and each exercise's test
+  cell says "no answer yet".
+"""
+
+from __future__ import annotations
+
+import html
+import re
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import nbformat
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+NUMBER = re.compile(r"(?<![\w.])-?\d+\.\d+|(?<![\w.])\d{3,}(?![\w.])")
+REGION = {"solution": ("### BEGIN SOLUTION", "### END SOLUTION"),
+          "hidden": ("### BEGIN HIDDEN TESTS", "### END HIDDEN TESTS")}
+
+pytestmark = pytest.mark.slow
+
+
+def _region(source: str, kind: str) -> list[str]:
+    begin, end = REGION[kind]
+    out, inside = [], False
+    for line in source.splitlines():
+        if begin in line:
+            inside = True
+        elif end in line:
+            inside = False
+        elif inside:
+            out.append(line.strip())
+    return out
+
+
+def _outputs(cell) -> str:
+    parts = []
+    for out in cell.get("outputs", []):
+        text = out.get("text") or out.get("data", {}).get("text/plain", "")
+        parts.append("".join(text) if isinstance(text, list) else text)
+    return "\n".join(parts)
+
+
+def _significant(number: str) -> int:
+    return len(number.lstrip("-").replace(".", "").lstrip("0"))
+
+
+def secrets(path: Path) -> tuple[set, set]:
+    """(lines, numbers) of a chapter that would give an exercise away (module docstring)."""
+    nb = nbformat.read(path, as_version=4)
+    lines, numbers, shown = set(), set(), []
+    for cell in nb.cells:
+        marks = cell.metadata.get("nbgrader", {})
+        if "instructor" in cell.metadata.get("tags", []):
+            lines |= {ln.strip() for ln in cell.source.splitlines()}
+        elif marks.get("solution"):
+            lines |= set(_region(cell.source, "solution"))
+            numbers |= set(NUMBER.findall(_outputs(cell)))
+        elif marks.get("grade"):
+            lines |= set(_region(cell.source, "hidden"))
+            numbers |= set(NUMBER.findall(_outputs(cell)))
+        else:
+            shown.append(cell.source + "\n" + _outputs(cell))
+    visible = "\n".join(shown)
+    lines = {ln for ln in lines if len(ln) >= 12 and not ln.startswith("#") or
+             ln.startswith("#") and len(ln.split()) >= 5}
+    lines = {ln for ln in lines if ln not in visible}
+    numbers = {n for n in numbers if _significant(n) >= 3
+               and not re.search(rf"(?<![\w.]){re.escape(n)}(?![\d])", visible)}
+    return lines, numbers
+
+
+def _page_text(page: Path) -> str:
+    text = re.sub(r"<[^>]+>", "", page.read_text(encoding="utf-8"))
+    return html.unescape(text)
+
+
+@pytest.fixture(scope="module")
+def edition(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("student")
+    done = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, 'course'); "
+                           f"import edition; edition.write_student(__import__('pathlib')"
+                           f".Path({str(out)!r}))"], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_every_exercise_is_marked():
+    for path in NOTEBOOKS:
+        nb = nbformat.read(path, as_version=4)
+        headings = len(re.findall(r"^### Exercise \d+\.\d+", "\n".join(
+            c.source for c in nb.cells if c.cell_type == "markdown"), re.M))
+        solutions = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("solution")]
+        tests = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade")]
+        assert len(solutions) == len(tests) == headings >= 3, path.name
+        for cell in solutions:
+            assert cell.metadata["jupyter"] == {"source_hidden": True, "outputs_hidden": True}
+            assert "### BEGIN SOLUTION" in cell.source and " = ..." in cell.source.split(
+                "\n")[0], (path.name, cell.source[:80])
+
+
+def test_no_answer_in_the_student_edition(edition):
+    site = edition / "book" / "_build" / "html"
+    files = {p: p.read_text(encoding="utf-8") for p in (edition / "notebooks").glob("*.ipynb")}
+    files |= {p: _page_text(p) for p in site.rglob("*.html")}
+    files |= {p: p.read_text(encoding="utf-8") for p in (site / "_sources").rglob("*.ipynb")}
+    assert len(files) > 3 * len(NOTEBOOKS)
+    leaks = []
+    for path in NOTEBOOKS:
+        lines, numbers = secrets(path)
+        assert lines, path.name
+        for where, text in files.items():
+            leaks += [f"{where.name}: line {ln!r} of {path.name}" for ln in lines if ln in text]
+            leaks += [f"{where.name}: number {n} of {path.name}" for n in numbers
+                      if re.search(rf"(?<![\w.]){re.escape(n)}(?![\d])", text)]
+    assert not leaks, "\n".join(sorted(set(leaks))[:40])
+
+
+def test_downloads_are_the_student_notebooks(edition):
+    site = edition / "book" / "_build" / "html"
+    for path in NOTEBOOKS:
+        served = site / "_sources" / "notebooks" / path.name
+        assert served.read_bytes() == (edition / "notebooks" / path.name).read_bytes()
+        assert "BEGIN SOLUTION" not in served.read_text(encoding="utf-8")
+
+
+def _run(path: Path) -> nbformat.NotebookNode:
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, timeout=300, kernel_name="python3",
+                   resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()
+    return nb
+
+
+def test_every_student_notebook_runs_and_waits_for_answers(edition):
+    paths = sorted((edition / "notebooks").glob("*.ipynb"))
+    with ThreadPoolExecutor(2) as pool:
+        executed = list(pool.map(_run, paths))  # a cell that raises fails here
+    for path, nb in zip(paths, executed, strict=True):
+        tests = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade")]
+        for cell in tests:
+            text = _outputs(cell)
+            assert "no answer yet" in text and "Error" not in text, (path.name, text)
+            assert not any(o["output_type"] == "execute_result" for o in cell.outputs)
