@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from .errors import UserError
 
 __all__ = ["Limit", "LIMITS", "T_END_S", "MEMORY_MB", "TABLE_POINTS", "TEXT_CHARS",
-           "EVALUATIONS", "PARAMS_FILE_KB", "JOBS",
+           "EVALUATIONS", "PARAMS_FILE_KB", "JOBS", "GRADE_MEMORY_MB", "GRADE_CPU_S",
            "check", "check_memory"]
 
 
@@ -75,9 +75,17 @@ PARAMS_FILE_KB = Limit("params_file_kb", 1024, "KiB", "a parameter file is a few
 JOBS = Limit("jobs", 64, "worker processes", "each worker is a process with its own memory; "
              "more workers than cores only add memory")
 
+GRADE_MEMORY_MB = Limit("grade_memory_mb", 1536, "MiB", "address space of the worker process "
+                        "that checks one student's answer file (sympy and the models take "
+                        "about 400 MiB of it)")
+GRADE_CPU_S = Limit("grade_cpu_s", 20, "s", "CPU time for one student's answer file, beyond "
+                    "its wall-clock budget: a check stuck where that budget cannot stop it "
+                    "ends its worker")
+
 #: every limit, by name
 LIMITS = {limit.name: limit for limit in (T_END_S, MEMORY_MB, TABLE_POINTS, TEXT_CHARS,
-                                               EVALUATIONS, PARAMS_FILE_KB, JOBS)}
+                                               EVALUATIONS, PARAMS_FILE_KB, JOBS,
+                                               GRADE_MEMORY_MB, GRADE_CPU_S)}
 
 
 def check(limit: Limit, value: float, what: str) -> None:

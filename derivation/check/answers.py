@@ -156,7 +156,7 @@ def _decode(data: bytes, path: str):
 
 
 def check_file(path, *, model=None, line_budget: float = LINE_BUDGET,
-               file_budget: float = FILE_BUDGET) -> AnswerFile:
+               file_budget: float = FILE_BUDGET, memo: dict | None = None) -> AnswerFile:
     """Check the answer file at ``path`` (``"-"``: standard input)."""
     name = str(path)
     try:
@@ -173,12 +173,15 @@ def check_file(path, *, model=None, line_budget: float = LINE_BUDGET,
     if error is not None:
         return AnswerFile(name, error=error)
     return check_text(text, path=name, model=model, line_budget=line_budget,
-                      file_budget=file_budget)
+                      file_budget=file_budget, memo=memo)
 
 
 def check_text(text: str, *, path: str = "<answers>", model=None,
-               line_budget: float = LINE_BUDGET, file_budget: float = FILE_BUDGET) -> AnswerFile:
-    """Check the answers in ``text`` (see :func:`check_file`)."""
+               line_budget: float = LINE_BUDGET, file_budget: float = FILE_BUDGET,
+               memo: dict | None = None) -> AnswerFile:
+    """Check the answers in ``text`` (see :func:`check_file`). ``memo``, kept by a grader
+    across the files of one model and budget, holds the verdicts of answers checked
+    before (a class writes many identical lines)."""
     start = time.monotonic()
     model = model_of(model)
     if len(text) > MAX_FILE_BYTES or text.count("\n") >= MAX_FILE_LINES:
@@ -192,12 +195,16 @@ def check_text(text: str, *, path: str = "<answers>", model=None,
     items = []
     for line, answer in answers:
         key = " ".join(answer.split())
-        if key not in seen:
+        if key not in seen and memo is not None and key in memo:
+            seen[key] = memo[key]
+        elif key not in seen:
             left = file_budget - (time.monotonic() - start)
             if left <= 0.01:
                 seen[key] = (Verdict(answer, "", "too_complex", f"not checked: the file's budget "
                                      f"of {file_budget:g} s ran out", kind="too_complex"),)
             else:
                 seen[key] = check(answer, model=model, budget=min(line_budget, left)).verdicts
+                if memo is not None and left >= line_budget:  # its own budget, not the rest
+                    memo[key] = seen[key]
         items.append(Item(line, answer, seen[key]))
     return AnswerFile(path, tuple(items), None, model.name, time.monotonic() - start, len(seen))

@@ -1,4 +1,5 @@
-"""The ``dhmu`` command line: ``derive``, ``simulate``, ``export``, ``check``, ``sweep``.
+"""The ``dhmu`` command line: ``derive``, ``simulate``, ``export``, ``check``, ``sweep``,
+``grade``.
 
 Each subcommand is a module of this package with ``add_arguments(parser)`` and
 ``run(args) -> exit status``; this module wires argparse to them and imports only the
@@ -33,6 +34,7 @@ COMMANDS = {
     "export": ("derivation.cli.export", "write the generated ODEs as Python, C or Octave"),
     "check": ("derivation.cli.check", "check hand-derived equations against the derivation"),
     "sweep": ("derivation.cli.sweep", "simulate many start-ups over parameter values"),
+    "grade": ("derivation.cli.grade", "grade a class's answer files against a key"),
 }
 
 
