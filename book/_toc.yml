@@ -13,4 +13,5 @@ parts:
     chapters:
       - file: docs/assumptions
       - file: docs/model_files
+      - file: book/instructor_guide
       - file: book/references

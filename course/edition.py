@@ -29,15 +29,12 @@ import sys
 from pathlib import Path
 
 import nbformat
-import yaml
 
 COURSE = Path(__file__).resolve().parent
 ROOT = COURSE.parent
 NOTEBOOKS = ROOT / "notebooks"
 STUDENT = ROOT / "build" / "student"
 INSTRUCTOR_TAG = "instructor"
-#: book pages for the instructor only (not in the student book)
-INSTRUCTOR_PAGES = ("book/instructor_guide",)
 
 
 def assignment(path: Path) -> str:
@@ -97,12 +94,9 @@ def write_student(out: Path = STUDENT, book: bool = True) -> Path:
         nbformat.write(student(nbformat.read(path, as_version=4)), out / "notebooks" / path.name)
     shutil.copytree(ROOT / "docs", out / "docs")
     (out / "book").mkdir()
-    for name in ("_config.yml", "intro.md", "references.md"):
+    for name in ("_config.yml", "_toc.yml", "intro.md", "references.md",
+                 "instructor_guide.md"):
         shutil.copy2(ROOT / "book" / name, out / "book" / name)
-    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
-    for part in toc["parts"]:
-        part["chapters"] = [c for c in part["chapters"] if c.get("file") not in INSTRUCTOR_PAGES]
-    (out / "book" / "_toc.yml").write_text(yaml.safe_dump(toc, sort_keys=False))
     if book:
         sys.path.insert(0, str(ROOT / "book"))
         from build import build  # book/build.py
