@@ -6,9 +6,9 @@ SLOW (a few minutes): builds the edition with its book into a temporary folder
 * collects from the instructor's chapters everything that would give an exercise away:
   the lines of every solution (between ``### BEGIN SOLUTION`` and ``### END SOLUTION``),
   of every hidden test (the expected values) and of every instructor-only cell (the first
-  attempts with their checks), and the numbers the solutions print (answer numbers,
-  three or more significant digits), except what the lesson shows a student anyway (the
-  same line or number in a lesson cell, the exercise's statement or its given cell);
+  attempts with their checks), except a line the lesson shows anyway; and the numbers the
+  solutions print (answer numbers, three or more significant digits), except those the
+  exercise gives (its statement, its given cell) and the lesson data of :data:`DATA`;
 * asserts that none of it is in the student notebooks, in the text of any HTML page of
   the student book or in its downloadable files;
 * runs every student notebook top to bottom: no cell raises, and each exercise's test
@@ -32,6 +32,17 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 NUMBER = re.compile(r"(?<![\w.])-?\d+\.\d+|(?<![\w.])\d{3,}(?![\w.])")
 REGION = {"solution": ("### BEGIN SOLUTION", "### END SOLUTION"),
           "hidden": ("### BEGIN HIDDEN TESTS", "### END HIDDEN TESTS")}
+
+#: numbers a solution prints that are data of the lesson, not answers (with the reason)
+DATA = {
+    "550": "the engine's power of the paper, P_max = 550 kW",
+    "1459": "the engine's corner speed in rpm, found in chapter 4's lesson (exercise 4.3 asks "
+            "for it to 0.1 rpm)",
+    "0.141": "the converter's efficiency at the end of the start-up (chapter 5's lesson); "
+             "exercise 5.3 asks for its loss",
+    "0.536": "the dry adhesion optimum at standstill (chapter 11's lesson)",
+    "188.3": "the paper's peak tractive effort (chapters 6 and 11)",
+}
 
 pytestmark = pytest.mark.slow
 
@@ -61,29 +72,46 @@ def _significant(number: str) -> int:
     return len(number.lstrip("-").replace(".", "").lstrip("0"))
 
 
+def _has(text: str, number: str) -> bool:
+    return re.search(rf"(?<![\w.]){re.escape(number)}(?![\d])", text) is not None
+
+
 def secrets(path: Path) -> tuple[set, set]:
     """(lines, numbers) of a chapter that would give an exercise away (module docstring)."""
     nb = nbformat.read(path, as_version=4)
-    lines, numbers, shown = set(), set(), []
+    lines, numbers, shown, given = set(), set(), [], ""
     for cell in nb.cells:
         marks = cell.metadata.get("nbgrader", {})
+        if cell.cell_type == "markdown" and "### Exercise" in cell.source:
+            given = cell.source
         if "instructor" in cell.metadata.get("tags", []):
             lines |= {ln.strip() for ln in cell.source.splitlines()}
         elif marks.get("solution"):
             lines |= set(_region(cell.source, "solution"))
-            numbers |= set(NUMBER.findall(_outputs(cell)))
+            numbers |= {n for n in NUMBER.findall(_outputs(cell)) if not _has(given, n)}
         elif marks.get("grade"):
             lines |= set(_region(cell.source, "hidden"))
-            numbers |= set(NUMBER.findall(_outputs(cell)))
         else:
             shown.append(cell.source + "\n" + _outputs(cell))
+            given += "\n" + shown[-1] if cell.get("id", "").endswith("-given") else ""
     visible = "\n".join(shown)
     lines = {ln for ln in lines if len(ln) >= 12 and not ln.startswith("#") or
              ln.startswith("#") and len(ln.split()) >= 5}
     lines = {ln for ln in lines if ln not in visible}
-    numbers = {n for n in numbers if _significant(n) >= 3
-               and not re.search(rf"(?<![\w.]){re.escape(n)}(?![\d])", visible)}
+    numbers = {n for n in numbers if _significant(n) >= 3 and n not in DATA}
     return lines, numbers
+
+
+def _notebook_text(path: Path) -> str:
+    """The sources, metadata and every output of a notebook but its images (base64)."""
+    nb = nbformat.read(path, as_version=4)
+    parts = [str(nb.metadata)]
+    for cell in nb.cells:
+        parts += [cell.source, str(cell.metadata)]
+        for out in cell.get("outputs", []):
+            parts.append(str(out.get("text", "")))
+            parts += [str(v) for k, v in out.get("data", {}).items() if not k.startswith("image/")]
+    return "\n".join(parts)
 
 
 def _page_text(page: Path) -> str:
@@ -117,9 +145,9 @@ def test_every_exercise_is_marked():
 
 def test_no_answer_in_the_student_edition(edition):
     site = edition / "book" / "_build" / "html"
-    files = {p: p.read_text(encoding="utf-8") for p in (edition / "notebooks").glob("*.ipynb")}
+    files = {p: _notebook_text(p) for p in (edition / "notebooks").glob("*.ipynb")}
     files |= {p: _page_text(p) for p in site.rglob("*.html")}
-    files |= {p: p.read_text(encoding="utf-8") for p in (site / "_sources").rglob("*.ipynb")}
+    files |= {p: _notebook_text(p) for p in (site / "_sources").rglob("*.ipynb")}
     assert len(files) > 3 * len(NOTEBOOKS)
     leaks = []
     for path in NOTEBOOKS:
@@ -128,7 +156,7 @@ def test_no_answer_in_the_student_edition(edition):
         for where, text in files.items():
             leaks += [f"{where.name}: line {ln!r} of {path.name}" for ln in lines if ln in text]
             leaks += [f"{where.name}: number {n} of {path.name}" for n in numbers
-                      if re.search(rf"(?<![\w.]){re.escape(n)}(?![\d])", text)]
+                      if _has(text, n)]
     assert not leaks, "\n".join(sorted(set(leaks))[:40])
 
 
