@@ -9,8 +9,8 @@ worker process with a time and memory budget (:mod:`derivation.grading.student`)
 ``OUT/feedback/STUDENT.txt``; prints one line per student and the class's mean.
 
 Exit status: 0 when every file was checked (whatever its points), 1 when a file could
-not be checked (unreadable, refused, its worker lost: graded 0 with the reason), 2 on bad
-input (the folder, the key, the model, an option).
+not be checked (unreadable, refused, its worker lost, a line over its budget: graded 0
+with the reason), 2 on bad input (the folder, the key, the model, an option).
 """
 
 from __future__ import annotations

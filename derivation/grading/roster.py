@@ -38,7 +38,7 @@ class Graded:
 
     rows: tuple
     students: tuple
-    not_checked: tuple  #: students whose file was unreadable, refused or lost
+    not_checked: tuple  #: students whose file (or a line) could not be checked
 
 
 def submissions(folder) -> list:
@@ -77,7 +77,7 @@ def grade_class(folder, key, out, *, jobs: int | None = None, line_budget: float
         with atomic_write(out / "feedback" / f"{path.stem}.txt", encoding="utf-8") as fh:
             fh.write(feedback_text(path.stem, result))
     not_checked = tuple(sorted({r.student for r in rows if r.verdict in (
-        "unreadable", "refused", "lost")}))
+        "unreadable", "refused", "lost", "not_checked", "too_complex")}))
     return Graded(rows, tuple(p.stem for p in files), not_checked)
 
 

@@ -38,7 +38,7 @@ class Row:
 
     student: str
     item: str
-    verdict: str  #: correct, wrong, missing, unreadable, refused, too_complex, lost
+    verdict: str  #: correct, wrong, missing, not_checked, unreadable, refused, lost
     points: float
     max_points: float
     diagnosis: str
@@ -99,9 +99,14 @@ def _row(student, item, result) -> Row:
         line, v = right[0]
         return Row(student, item.id, "correct", item.points, item.points, v.message, line)
     if not meant:
-        broken = [v for it in result.items for v in it.verdicts
+        broken = [v.status for it in result.items for v in it.verdicts
                   if v.status in ("unreadable", "refused", "too_complex")]
-        why = f"; {len(broken)} of your lines could not be checked" if broken else ""
+        if "too_complex" in broken:  # the budget's doing, not the student's: say so
+            return Row(student, item.id, "not_checked", 0.0, item.points,
+                       f"no line of yours is the relation {item.relation}, and "
+                       f"{broken.count('too_complex')} could not be checked within the "
+                       "budget (grade again with a larger --line-budget)")
+        why = f"; {len(broken)} of your lines could not be read" if broken else ""
         return Row(student, item.id, "missing", 0.0, item.points,
                    f"no line of yours is the relation {item.relation}{why}")
     line, v = meant[0]
