@@ -42,7 +42,10 @@ DATA = {
              "exercise 5.3 asks for its loss",
     "0.536": "the dry adhesion optimum at standstill (chapter 11's lesson)",
     "188.3": "the paper's peak tractive effort (chapters 6 and 11)",
+    "588": "the engine's power of the realistic set, 588 kW",
 }
+#: lines of every hidden test (book/instructor_guide.md shows them): no answer in them
+BOILERPLATE = {"feedback = []"}
 
 pytestmark = pytest.mark.slow
 
@@ -58,6 +61,11 @@ def _region(source: str, kind: str) -> list[str]:
         elif inside:
             out.append(line.strip())
     return out
+
+
+def _outside(source: str, kind: str) -> str:
+    inside = set(_region(source, kind))
+    return "\n".join(ln for ln in source.splitlines() if ln.strip() not in inside)
 
 
 def _outputs(cell) -> str:
@@ -90,7 +98,8 @@ def secrets(path: Path) -> tuple[set, set]:
             lines |= set(_region(cell.source, "solution"))
             numbers |= {n for n in NUMBER.findall(_outputs(cell)) if not _has(given, n)}
         elif marks.get("grade"):
-            lines |= set(_region(cell.source, "hidden"))
+            lines |= set(_region(cell.source, "hidden")) - BOILERPLATE
+            shown.append(_outside(cell.source, "hidden"))
         else:
             shown.append(cell.source + "\n" + _outputs(cell))
             given += "\n" + shown[-1] if cell.get("id", "").endswith("-given") else ""
