@@ -43,6 +43,8 @@ DATA = {
     "0.536": "the dry adhesion optimum at standstill (chapter 11's lesson)",
     "188.3": "the paper's peak tractive effort (chapters 6 and 11)",
     "588": "the engine's power of the realistic set, 588 kW",
+    "1390": "the vehicle's inertia reduced to the cardan shaft, (I_5 + m_t R^2)/i_d^2 in "
+            "kg m^2 (given in exercise 8.3, lesson data of chapters 9 and 10)",
 }
 #: lines of every hidden test (book/instructor_guide.md shows them): no answer in them
 BOILERPLATE = {"feedback = []"}
@@ -64,8 +66,15 @@ def _region(source: str, kind: str) -> list[str]:
 
 
 def _outside(source: str, kind: str) -> str:
-    inside = set(_region(source, kind))
-    return "\n".join(ln for ln in source.splitlines() if ln.strip() not in inside)
+    """The lines of ``source`` outside its regions of ``kind``."""
+    begin, end = REGION[kind]
+    out, inside = [], False
+    for line in source.splitlines():
+        if begin in line or end in line:
+            inside = begin in line
+        elif not inside:
+            out.append(line)
+    return "\n".join(out)
 
 
 def _outputs(cell) -> str:
