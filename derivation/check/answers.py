@@ -204,7 +204,8 @@ def check_text(text: str, *, path: str = "<answers>", model=None,
                                      f"of {file_budget:g} s ran out", kind="too_complex"),)
             else:
                 seen[key] = check(answer, model=model, budget=min(line_budget, left)).verdicts
-                if memo is not None and left >= line_budget:  # its own budget, not the rest
-                    memo[key] = seen[key]
+                if memo is not None and left >= line_budget and not any(
+                        v.status == "too_complex" for v in seen[key]):  # a verdict, not a
+                    memo[key] = seen[key]  # budget run out on a loaded machine
         items.append(Item(line, answer, seen[key]))
     return AnswerFile(path, tuple(items), None, model.name, time.monotonic() - start, len(seen))

@@ -30,18 +30,18 @@ def add_arguments(parser):
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="worker processes (default: the cores, at most 8)")
     parser.add_argument("--line-budget", type=float, default=None, metavar="S",
-                        help="seconds for one relation (default 1)")
+                        help="seconds for one relation (default 2)")
     parser.add_argument("--file-budget", type=float, default=None, metavar="S",
-                        help="seconds for one student's file (default 3)")
+                        help="seconds for one student's file (default 6)")
 
 
 def run(args) -> int:
     import sys
     from pathlib import Path
 
-    from ..check.answers import FILE_BUDGET, LINE_BUDGET
     from ..errors import UserError
     from ..grading import grade_class, load_key, packaged_key
+    from ..grading.roster import FILE_BUDGET, LINE_BUDGET
     from ..limits import JOBS, check
 
     for name in ("line_budget", "file_budget"):

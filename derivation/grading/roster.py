@@ -19,16 +19,18 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..check.answers import FILE_BUDGET, LINE_BUDGET
 from ..errors import UserError
 from ..limits import GRADE_CPU_S, GRADE_MEMORY_MB
 from ..simulation.files import atomic_write
 from ..simulation.pool import run_tasks
 from .student import grade_file, lost_rows
 
-__all__ = ["Graded", "grade_class", "submissions", "COLUMNS"]
+__all__ = ["Graded", "grade_class", "submissions", "COLUMNS", "LINE_BUDGET", "FILE_BUDGET"]
 
 COLUMNS = ("student", "item", "verdict", "points", "max_points", "diagnosis", "line")
+#: s per relation and per file: twice those of ``dhmu check``, so that a busy machine
+#: does not leave an honest line unchecked (a worker checks a line of a class once)
+LINE_BUDGET, FILE_BUDGET = 2.0, 6.0
 MAX_STUDENTS = 10_000  #: files in one submissions folder
 
 
