@@ -13,7 +13,7 @@ $(VENV)/.core: pyproject.toml constraints.txt
 	touch $@
 
 $(VENV)/.dev: $(VENV)/.core
-	$(PIP) -e ".[test,book]"
+	$(PIP) -e ".[test,book,cluster]"
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $@
 
@@ -21,7 +21,8 @@ $(VENV)/.dev: $(VENV)/.core
 run: $(VENV)/.core
 	$(VENV)/bin/dhmu simulate
 
-## every test: unit tests, CLI, exports (Octave, gcc), notebooks (strict nbval), book, lint
+## every test: unit tests, CLI, exports (Octave, gcc), notebooks (strict nbval), book,
+## sweeps on a dask LocalCluster, lint
 test: $(VENV)/.dev
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest

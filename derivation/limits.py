@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from .errors import UserError
 
 __all__ = ["Limit", "LIMITS", "T_END_S", "MEMORY_MB", "TABLE_POINTS", "TEXT_CHARS",
-           "EVALUATIONS", "PARAMS_FILE_KB", "JOBS",
+           "EVALUATIONS", "PARAMS_FILE_KB", "RUNS", "JOBS",
            "check", "check_memory"]
 
 
@@ -72,12 +72,14 @@ EVALUATIONS = Limit("evaluations", 1e6, "evaluations", "of the right-hand side i
                      "of tiny steps, about 12 s per million")
 PARAMS_FILE_KB = Limit("params_file_kb", 1024, "KiB", "a parameter file is a few KiB; it is "
                        "read into memory whole")
+RUNS = Limit("runs", 1e8, "runs", "of one sweep streamed to a file, which holds no rows in "
+             "memory but takes hours on a few cores and some 16 GB of CSV")
 JOBS = Limit("jobs", 64, "worker processes", "each worker is a process with its own memory; "
              "more workers than cores only add memory")
 
 #: every limit, by name
 LIMITS = {limit.name: limit for limit in (T_END_S, MEMORY_MB, TABLE_POINTS, TEXT_CHARS,
-                                               EVALUATIONS, PARAMS_FILE_KB, JOBS)}
+                                               EVALUATIONS, PARAMS_FILE_KB, RUNS, JOBS)}
 
 
 def check(limit: Limit, value: float, what: str) -> None:

@@ -218,7 +218,7 @@ VARY = [
     ("i_g=x:5:3", "--vary i_g: START"), ("i_g=2:nan:3", "--vary i_g: STOP"),
     ("i_g=2:1e999:3", "--vary i_g: STOP"), ("nope=1:2:3", "--vary: unknown parameter 'nope'"),
     ("converter=1:2:3", "--vary: unknown parameter 'converter'"),
-    ("i_g=2:5:1000000000", "DHMU_MAX_MEMORY_MB"), (f"i_g=2:5:{DIGITS_5000}", "--vary i_g"),
+    ("i_g=2:5:1000000000", "DHMU_MAX_RUNS"), (f"i_g=2:5:{DIGITS_5000}", "--vary i_g"),
     ("driven_axles=1:2:3", "driven_axles needs integers"),
     ("m_t=1e-300:1:3", "m_t = 1e-300"), ("n_idle_rpm=100:200:2", "n_idle_rpm"),
     ("i_g=-1:2:3", "i_g must be > 0"), ("f=0:2:3", "f must be >= 0 and <= 1; got 2.0"),
@@ -235,6 +235,11 @@ def test_sweep_options(tmp_path):
     refused(tmp_path, ["sweep", *vary, "--vary", "i_g=1:2:2"], "i_g is given twice")
     refused(tmp_path, ["sweep", "--vary", "i_g=2:5:100000", "--vary", "i_d=2:5:100000"],
             "--vary: 1e+10 runs", "DHMU_MAX_MEMORY_MB")
+    # streamed to a file, ten million runs hold no table; drawn, they would
+    refused(tmp_path, ["sweep", "--vary", "i_g=2:5:10000000", "--csv", tmp_path / "s.csv",
+                       "--plot", tmp_path / "s.png"], "--vary i_g", "DHMU_MAX_MEMORY_MB")
+    refused(tmp_path, ["sweep", *vary, "--csv", tmp_path / "a.csv", "--parquet",
+                       tmp_path / "a.parquet"], "not allowed with argument")
     refused(tmp_path, ["sweep", *vary, "--jobs", "0"], "--jobs")
     refused(tmp_path, ["sweep", *vary, "--jobs", "100000"], "--jobs", "DHMU_MAX_JOBS")
     refused(tmp_path, ["sweep", *vary, "--jobs", "two"], "--jobs")

@@ -47,7 +47,7 @@ def _sweep(tmp_path, runs: int):
     """``dhmu sweep`` in a process group of its own, once its two workers run; whatever
     is left of the group is killed at the end."""
     scratch = tmp_path.parent / f"{tmp_path.name}-tmp"  # the sweep's TMPDIR
-    scratch.mkdir()
+    scratch.mkdir(exist_ok=True)
     proc = subprocess.Popen([*DHMU, "sweep", "--vary", f"i_g=2:5:{runs}", "--jobs", "2",
                              "--csv", str(tmp_path / "out.csv"), "--quiet"],
                             cwd=tmp_path, preexec_fn=_as_at_a_terminal, stdout=subprocess.PIPE,
@@ -92,30 +92,41 @@ def test_ctrl_c_during_a_sweep_exits_130_with_one_line_and_no_orphans(tmp_path):
     assert proc.returncode == 130, err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "out.csv").exists()
-    if "nothing written" in err:  # no chunk had finished
-        assert _written(tmp_path) == []
-    else:
-        runs = int(err.split("(")[1].split()[0])
-        partial = tmp_path / "out.csv.partial"
-        assert err == f"dhmu sweep: interrupted; partial results in {partial} ({runs} of " \
-                      "200000 runs)\n"
-        assert _written(tmp_path) == ["out.csv.partial"]
-        lines = (tmp_path / "out.csv.partial").read_text().splitlines()
-        assert len(lines) == runs + 1 and lines[0].startswith("i_g,final_speed_kmh")
-        assert all(line.split(",")[-2] == "ok" for line in lines[1:])
+    spool = tmp_path / ".out.csv.parts"
+    runs = int(err.split("; ")[1].split()[0])
+    assert err == (f"dhmu sweep: interrupted; {runs} of 200000 runs kept in {spool}; the same "
+                   "command again resumes\n")
+    assert _written(tmp_path) == [".out.csv.parts"]
+    assert _spooled_rows(spool) == runs
     assert _no_group_left(proc.pid) == [] and list(proc.scratch.iterdir()) == []
 
 
+def _spooled_rows(spool) -> int:
+    """The rows of the chunks kept in ``spool`` (each a CSV file with a header line)."""
+    return sum(len(p.read_text().splitlines()) - 1 for p in spool.glob("*.csv"))
+
+
 @pytest.mark.slow
-def test_kill_9_of_a_sweep_leaves_no_file_and_no_worker(tmp_path):
-    with _sweep(tmp_path, 200_000) as proc:
-        time.sleep(1.0)
+def test_kill_9_of_a_sweep_leaves_no_worker_and_the_same_command_resumes(tmp_path):
+    with _sweep(tmp_path, 100_000) as proc:
+        deadline = time.monotonic() + 120
+        while len(list(tmp_path.glob(".out.csv.parts/*.csv"))) < 2:
+            assert time.monotonic() < deadline and proc.poll() is None
+            time.sleep(0.02)
         workers = _processes(3, proc.pid)
         proc.kill()
         proc.communicate(timeout=60)
         assert _no_group_left(proc.pid) == [], f"workers {workers} outlived their parent"
         assert list(proc.scratch.iterdir()) == []  # the workers took the results folder
-    assert not (tmp_path / "out.csv").exists() and not (tmp_path / "out.csv.partial").exists()
+    assert not (tmp_path / "out.csv").exists()
+    kept = _spooled_rows(tmp_path / ".out.csv.parts")
+    with _sweep(tmp_path, 100_000) as proc:
+        out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    rows = (tmp_path / "out.csv").read_text().splitlines()[1:]
+    values = [float(row.split(",")[0]) for row in rows]
+    assert values == list(np.linspace(2, 5, 100_000)) and kept < 100_000
+    assert _written(tmp_path) == ["out.csv"]  # the spool is gone
 
 
 @pytest.mark.slow

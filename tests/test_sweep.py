@@ -132,16 +132,32 @@ def test_stalled_runs_are_reported_per_row_and_the_others_returned():
 
 
 def test_progress_bar_only_on_a_terminal_outside_ci(monkeypatch):
-    from derivation.simulation import sweeps as sweep_module
+    from derivation.simulation import progress
 
     monkeypatch.setattr("sys.stderr.isatty", lambda: True, raising=False)
     monkeypatch.setenv("CI", "true")
-    assert isinstance(sweep_module._progress_bar(10, None), sweep_module._NoBar)
+    assert isinstance(progress.show_progress(10, None), progress._Silent)
     monkeypatch.delenv("CI")
-    bar = sweep_module._progress_bar(10, None)
-    assert not isinstance(bar, sweep_module._NoBar) and bar.delay == 1.0  # tqdm, after 1 s
+    bar = progress.show_progress(10, None)
+    assert not isinstance(bar, progress._Silent) and bar.delay == 1.0  # tqdm, after 1 s
     bar.close()
-    assert isinstance(sweep_module._progress_bar(10, False), sweep_module._NoBar)  # --quiet
+    assert isinstance(progress.show_progress(10, False), progress._Silent)  # --quiet
+
+
+def test_progress_in_a_log_is_a_line_with_the_rate_and_the_time_left(monkeypatch, capsys):
+    from derivation.simulation import progress
+
+    monkeypatch.setattr("sys.stderr.isatty", lambda: False, raising=False)
+    assert isinstance(progress.show_progress(10, None), progress._Silent)  # a library call
+    clock = iter([0.0, 5.0, 20.0, 29.0])
+    monkeypatch.setattr(progress.time, "monotonic", lambda: next(clock))
+    lines = progress.show_progress(100_000, True, done=10_000)  # 10000 resumed
+    lines.update(2_000)  # at 5 s: too early for a line
+    lines.update(18_000)  # at 20 s: 20000 runs in 20 s
+    lines.update(5_000)  # at 29 s: within 10 s of the last line
+    err = capsys.readouterr().err
+    assert err == ("dhmu sweep: 30000 of 100000 runs (30 %), 1000 runs/s, about 70 s "
+                   "left\n")
 
 
 @pytest.mark.parametrize(("vary", "match"), [
@@ -225,16 +241,16 @@ def test_each_row_says_what_became_of_its_run(capsys):
                  "--jobs", "1"]) == 0
     assert "4 start-ups of 'paper' (f 0.015..0.45, gradient_permille 0..400) in" in \
         capsys.readouterr().out
-    from derivation.cli.sweep import summary
+    from derivation.simulation.sweep_summary import SweepSummary
 
-    assert summary(table, "paper", 1.0).splitlines()[0].endswith(
+    assert SweepSummary.of(table).text("paper", 1.0).splitlines()[0].endswith(
         ": 1 ok, 0 stalled, 1 rolled_back, 2 not_moving")
 
 
 @pytest.mark.parametrize(("t_end", "workers"), [(60.0, 2), (3600.0, 2), (600.0, 1)])
 def test_the_step_history_of_the_chunks_in_flight_fits_their_share(t_end, workers):
     from derivation import limits
-    from derivation.simulation.sweeps import HISTORY_BYTES, TABLE_SHARE, chunk_plan
+    from derivation.simulation.chunks import HISTORY_BYTES, TABLE_SHARE, chunk_plan
 
     size, iterations = chunk_plan(t_end, workers)
     share = (1 - TABLE_SHARE) * limits.MEMORY_MB.value * 2**20

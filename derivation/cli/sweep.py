@@ -1,19 +1,27 @@
-"""``dhmu sweep``: many start-ups over evenly spaced parameter values, as CSV and a plot.
+"""``dhmu sweep``: many start-ups over evenly spaced parameter values, as CSV or Parquet
+and a plot, in worker processes or on a dask cluster (``--scheduler``).
 
 Every run gets a row, with its status and message; the exit status is 1 if any run
 failed (the solver, or its worker process), with a count on stderr; stalled, rolled-back
-and standing runs are outcomes, counted in the summary. Ctrl-C writes the rows finished
-by then to ``FILE.partial`` (for ``--csv FILE``) and exits with 130.
+and standing runs are outcomes, counted in the summary. Without ``--plot`` the rows are
+streamed to the file as they finish (:mod:`derivation.simulation.sweep_files`): any number
+of runs up to :data:`derivation.limits.RUNS` in bounded memory, and Ctrl-C (exit 130) keeps
+the chunks done for the same command to resume. With ``--plot`` the table is held in
+memory (its size is checked against the memory limit) and Ctrl-C writes the rows finished
+to ``FILE.partial``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 import time
 
 #: what ``--vary`` looks like
 VARY_FORM = "NAME=START:STOP:COUNT"
+#: s to wait for the dask scheduler of ``--scheduler``
+SCHEDULER_TIMEOUT_S = 10
 
 
 def add_arguments(parser):
@@ -24,17 +32,23 @@ def add_arguments(parser):
                              "(repeat for a grid of all combinations)")
     parser.add_argument("--t-end", type=float, default=60.0, metavar="S",
                         help="simulated time of each run in s (default 60)")
-    parser.add_argument("--csv", metavar="FILE", help="write one row per run as CSV")
+    output = parser.add_mutually_exclusive_group()
+    output.add_argument("--csv", metavar="FILE", help="write one row per run as CSV")
+    output.add_argument("--parquet", metavar="FILE",
+                        help="write one row per run as Parquet (needs the [cluster] extra)")
     parser.add_argument("--plot", metavar="FILE.png",
                         help="draw the metrics over one varied parameter (lines) or two "
                              "(heat maps)")
     parser.add_argument("--jobs", type=int, metavar="N",
                         help="worker processes (default: all cores)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="run on the dask cluster of this scheduler (tcp://host:8786; "
+                             "needs the [cluster] extra on this machine and the workers)")
     parser.add_argument("--quiet", action="store_true",
                         help="no progress bar and no summary")
 
 
-def parse_vary(texts) -> dict:
+def parse_vary(texts, streamed: bool = False) -> dict:
     """``['i_g=2:5:100', ...]`` -> ``{'i_g': numpy.linspace(2, 5, 100), ...}``.
 
     Raises
@@ -44,8 +58,8 @@ def parse_vary(texts) -> dict:
         STOP that is not a finite number, a COUNT that is not an integer >= 1, or a
         parameter given twice.
     UserError
-        For a sweep whose table would not fit the memory limit (checked before any value
-        is made).
+        For a sweep whose table would not fit the memory limit, or ``streamed`` to a file,
+        of more runs than the limit of runs (checked before any value is made).
     """
     import numpy as np
 
@@ -72,9 +86,10 @@ def parse_vary(texts) -> dict:
             raise ParameterError(f"--vary {name}: COUNT must be an integer >= 1; "
                                  f"got {parts[2][:40]!r}")
         runs = int(count) if len(count) <= 30 else 10**30  # no int() of 5000 digits
-        check_sweep_size(runs, len(texts), f"--vary {name}")
+        check_sweep_size(runs, len(texts), f"--vary {name}", streamed)
         counts[name] = (start, stop, runs)
-    check_sweep_size(math.prod(c for _, _, c in counts.values()), len(texts), "--vary")
+    check_sweep_size(math.prod(c for _, _, c in counts.values()), len(texts), "--vary",
+                     streamed)
     return {name: np.linspace(start, stop, count)
             for name, (start, stop, count) in counts.items()}
 
@@ -93,17 +108,16 @@ def _number(name: str, label: str, text: str) -> float:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
     from .. import limits
     from ..errors import UserError
     from ..models.params import ParameterError, load_params
-    from ..simulation import sweep
+    from ..simulation.files import check_output
     from ..simulation.run import check_t_end
-    from ..simulation.sweeps import SweepInterrupted
     from .simulate import check_outputs, params_inputs
 
-    vary = parse_vary(args.vary)
+    out = args.csv or args.parquet
+    streamed = bool(out) and not args.plot
+    vary = parse_vary(args.vary, streamed)
     params = load_params(args.params)
     check_t_end(args.t_end, "--t-end")
     if args.jobs is not None:
@@ -113,64 +127,95 @@ def run(args) -> int:
     if args.plot and len(vary) > 2:
         raise UserError(f"--plot draws one or two varied parameters; got {len(vary)}")
     check_outputs(args, params_inputs(args.params))
-    start = time.perf_counter()
-    try:
-        table = sweep(params, vary, t_end=args.t_end, jobs=args.jobs,
-                      progress=False if args.quiet else None)
-    except ParameterError as exc:  # the values of sweep()'s vary are those of --vary
-        if str(exc).startswith("vary: "):
-            raise ParameterError(f"--{exc}") from None
-        raise
-    except SweepInterrupted as exc:
-        if not (args.csv and len(exc.table)):
+    if args.parquet:
+        from ..simulation.sweep_files import output_format
+
+        check_output(args.parquet, "--parquet", params_inputs(args.params), [args.plot])
+        output_format(args.parquet, "parquet")
+    with _executor(args.scheduler) as executor:
+        start = time.perf_counter()
+        try:
+            summary = (_streamed if streamed else _in_memory)(args, params, vary, executor)
+        except ParameterError as exc:  # the values of sweep()'s vary are those of --vary
+            if str(exc).startswith("vary: "):
+                raise ParameterError(f"--{exc}") from None
             raise
-        partial = Path(f"{args.csv}.partial")
-        exc.table.to_csv(partial)
-        raise KeyboardInterrupt(f"partial results in {partial} ({len(exc.table)} of "
-                                f"{exc.total} runs)") from None
-    seconds = time.perf_counter() - start
-    if args.csv:
-        table.to_csv(args.csv)
-    if args.plot:
-        import matplotlib
-
-        from ..simulation.files import atomic_write
-        from .simulate import image_format
-
-        matplotlib.use("Agg")
-        with atomic_write(args.plot, "wb") as fh:
-            figure(table, vary).savefig(fh, format=image_format(args.plot), dpi=120)
     if not args.quiet:
-        print(summary(table, args.params, seconds))
-    failed = table.count("failed")
+        print(summary.text(args.params, time.perf_counter() - start))
+    failed = summary.count("failed")
     if failed:
-        print(f"dhmu sweep: {failed} of {len(table)} runs failed (their rows say why: the "
+        print(f"dhmu sweep: {failed} of {summary.runs} runs failed (their rows say why: the "
               "status and message columns)", file=sys.stderr)
     return 1 if failed else 0
 
 
-def summary(table, label: str, seconds: float) -> str:
-    """A few lines: the runs, how many ended how, and the range of each metric."""
-    import numpy as np
+def _streamed(args, params, vary, executor):
+    """The rows streamed to ``--csv`` or ``--parquet``; Ctrl-C keeps the chunks done."""
+    from ..simulation.sweep_files import StreamInterrupted, sweep_to_file
 
-    from ..status import Status
+    fmt = "parquet" if args.parquet else "csv"
+    try:
+        return sweep_to_file(args.parquet or args.csv, params, vary, fmt=fmt,
+                             t_end=args.t_end, jobs=args.jobs, executor=executor,
+                             progress=not args.quiet)
+    except StreamInterrupted as exc:
+        raise KeyboardInterrupt(f"{exc.kept} of {exc.total} runs kept in {exc.spool}; the "
+                                "same command again resumes") from None
 
-    status = table.column("status")
-    ok = status == "ok"
-    varied = ", ".join(f"{n} {table.column(n).min():g}..{table.column(n).max():g}"
-                       for n in table.varied)
-    counts = ", ".join(f"{table.count(s)} {s}" for s in Status
-                       if s in (Status.OK, Status.STALLED) or table.count(s))
-    lines = [f"{len(table)} start-ups of '{label}' ({varied}) in {seconds:.2f} s: {counts}"]
-    for name, unit in (("final_speed_kmh", "km/h"), ("torque_equilibrium_time_s", "s"),
-                       ("max_tractive_effort_kN", "kN")):
-        values = table.column(name)[ok].astype(float)
-        values = values[np.isfinite(values)]
-        if values.size:
-            lines.append(f"  {name:<26} {values.min():10.3f} .. {values.max():10.3f} {unit}")
-    adhesion = table.column("adhesion_ok")[ok].astype(bool)
-    lines.append(f"  {'adhesion_ok':<26} {int(adhesion.sum())} of {int(ok.sum())} runs")
-    return "\n".join(lines)
+
+def _in_memory(args, params, vary, executor):
+    """The table in memory, for ``--plot`` (and the file beside it, or only a summary);
+    Ctrl-C writes the rows done to ``FILE.partial``."""
+    from pathlib import Path
+
+    from ..simulation import sweep
+    from ..simulation.files import atomic_write
+    from ..simulation.sweep_summary import SweepSummary
+    from ..simulation.sweeps import SweepInterrupted
+    from .simulate import image_format
+
+    out = args.csv or args.parquet
+    try:
+        table = sweep(params, vary, t_end=args.t_end, jobs=args.jobs, executor=executor,
+                      progress=False if args.quiet else None)
+    except SweepInterrupted as exc:
+        if not (out and len(exc.table)):
+            raise
+        partial = Path(f"{out}.partial")
+        (exc.table.to_parquet if args.parquet else exc.table.to_csv)(partial)
+        raise KeyboardInterrupt(f"partial results in {partial} ({len(exc.table)} of "
+                                f"{exc.total} runs)") from None
+    if out:
+        (table.to_parquet if args.parquet else table.to_csv)(out)
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        with atomic_write(args.plot, "wb") as fh:
+            figure(table, vary).savefig(fh, format=image_format(args.plot), dpi=120)
+    return SweepSummary.of(table)
+
+
+@contextlib.contextmanager
+def _executor(address):
+    """The executor of the dask cluster at ``address`` (None: the sweep's own processes)."""
+    from ..errors import UserError
+
+    if address is None:
+        yield None
+        return
+    try:
+        from distributed import Client
+    except ImportError:
+        raise UserError("--scheduler needs dask.distributed: pip install "
+                        "'dhmu-derivation[cluster]'") from None
+    try:
+        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise UserError(f"--scheduler: no dask scheduler at {address[:80]!r} "
+                        f"({type(exc).__name__}: {str(exc)[:120]})") from None
+    with client:
+        yield client.get_executor()
 
 
 def figure(table, vary: dict):

@@ -1,8 +1,9 @@
 """Tasks run in worker processes that neither a kill nor Ctrl-C can orphan or lose.
 
-:func:`run_tasks` runs ``function(*task)`` for every task, in this process, in a pool of
+:func:`iter_tasks` runs ``function(*task)`` for every task, in this process, in a pool of
 worker processes of its own, or on any ``concurrent.futures.Executor`` (a dask cluster's),
-and returns the results in the order of the tasks:
+and yields the results as they finish, with a bounded number of tasks in flight;
+:func:`run_tasks` returns them all in the order of the tasks:
 
 * a task whose worker process dies (killed, out of memory) is run again in a fresh pool;
   if that pool breaks too, every task left runs alone in a process of its own, so that
@@ -32,7 +33,7 @@ import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-__all__ = ["run_tasks", "Interrupted", "WORKER_DIED", "WATCH_S"]
+__all__ = ["run_tasks", "iter_tasks", "slots", "Interrupted", "WORKER_DIED", "WATCH_S"]
 
 #: what the result of a task whose worker process died says
 WORKER_DIED = ("the worker process running these runs ended abruptly (killed, or out of "
@@ -50,30 +51,55 @@ class Interrupted(KeyboardInterrupt):
         self.done = done
 
 
-def run_tasks(function, tasks: list, *, jobs: int, executor=None, lost, progress=None) -> list:
-    """``[function(*task) for task in tasks]``, in this process (``jobs == 1`` or a single
-    task), in ``jobs`` worker processes, or on ``executor``; ``lost(task, message)`` is
-    the result of a task that could not be run, ``progress(result)`` is called as each
-    finishes."""
+def run_tasks(function, tasks, *, jobs: int, executor=None, lost, progress=None) -> list:
+    """``[function(*task) for task in tasks]``, run as :func:`iter_tasks` runs them;
+    ``progress(result)`` is called as each finishes. Ctrl-C raises :class:`Interrupted`."""
     done: dict = {}
     progress = progress or (lambda result: None)
     try:
-        if executor is None and (jobs == 1 or len(tasks) <= 1):
-            for i, task in enumerate(tasks):
-                done[i] = function(*task)
-                progress(done[i])
-        elif executor is not None:
-            _collect(executor, function, tasks, range(len(tasks)), done, lost, progress)
-        else:
-            _in_processes(function, tasks, jobs, done, lost, progress)
+        for i, result in iter_tasks(function, tasks, jobs=jobs, executor=executor, lost=lost):
+            done[i] = result
+            progress(result)
     except KeyboardInterrupt:
         raise Interrupted(done) from None
     return [done[i] for i in range(len(tasks))]
 
 
-def _in_processes(function, tasks, jobs, done, lost, progress) -> None:
+def iter_tasks(function, tasks, *, jobs: int, executor=None, lost, indices=None,
+               window: int | None = None):
+    """``(i, function(*tasks[i]))`` for each of ``indices`` (default: every task), as they
+    finish: in this process (``jobs == 1`` or a single task), in ``jobs`` worker
+    processes, or on ``executor``. ``tasks`` is a sequence (its items may be made only when
+    asked for); at most ``window`` tasks (default twice :func:`slots`) are in flight, so
+    neither the tasks nor their results pile up; ``lost(task, message)`` is the result of
+    a task that could not be run."""
+    indices = range(len(tasks)) if indices is None else indices
+    window = window or 2 * slots(jobs, executor)
+    if executor is None and (jobs == 1 or len(indices) <= 1):
+        for i in indices:
+            yield i, function(*tasks[i])
+    elif executor is not None:
+        broken = yield from _collect(executor, function, tasks, indices, lost, window)
+        for i in broken:
+            yield i, lost(tasks[i], WORKER_DIED)
+    else:
+        yield from _in_processes(function, tasks, indices, jobs, lost, window)
+
+
+def slots(jobs: int | None, executor=None) -> int:
+    """How many tasks run at once: the threads of a dask cluster's workers (for
+    ``Client.get_executor()``), an executor's workers, or ``jobs`` (default: the cores)."""
+    client = getattr(executor, "_client", None)
+    if client is not None:
+        return max(1, sum(client.nthreads().values()))
+    if executor is not None:
+        return getattr(executor, "_max_workers", None) or os.cpu_count() or 1
+    return jobs or os.cpu_count() or 1
+
+
+def _in_processes(function, tasks, indices, jobs, lost, window):
     """Every task in pools of worker processes, retried where a pool broke (see above)."""
-    pending, attempt = list(range(len(tasks))), 0
+    pending, attempt = list(indices), 0
     folder = tempfile.mkdtemp(prefix="dhmu-results-")
     try:
         while pending:
@@ -82,12 +108,11 @@ def _in_processes(function, tasks, jobs, done, lost, progress) -> None:
             broken = []
             for group in groups:
                 with _pool(1 if alone else min(jobs, len(group)), folder) as pool:
-                    broken += _collect(pool, function, tasks, group, done, lost, progress,
-                                       folder)
+                    broken += yield from _collect(pool, function, tasks, group, lost, window,
+                                                  folder)
             if alone:
                 for i in broken:
-                    done[i] = lost(tasks[i], WORKER_DIED)
-                    progress(done[i])
+                    yield i, lost(tasks[i], WORKER_DIED)
                 return
             if broken:
                 warnings.warn(f"a worker process ended abruptly (killed, or out of memory); "
@@ -116,31 +141,42 @@ def _to_file(folder: str, function, *task) -> str:
     return path
 
 
-def _collect(executor, function, tasks, indices, done, lost, progress, folder=None) -> list:
-    """Submit the tasks ``indices`` to ``executor`` and wait for them (their results come
-    back as files of ``folder`` if given); returns the indices whose pool broke under
-    them. Interrupted: the futures not started are cancelled."""
-    if folder is None:
-        futures = {executor.submit(function, *tasks[i]): i for i in indices}
-    else:
-        futures = {executor.submit(_to_file, folder, function, *tasks[i]): i for i in indices}
-    broken = []
+def _collect(executor, function, tasks, indices, lost, window, folder=None):
+    """Submit the tasks ``indices`` to ``executor``, at most ``window`` at a time, and
+    yield ``(i, result)`` as they finish (their results come back as files of ``folder``
+    if given); returns the indices whose pool broke under them. Left early (Ctrl-C), the
+    futures not started are cancelled."""
+    todo, futures, broken = iter(indices), {}, []
+
+    def submit():
+        for i in todo:
+            try:
+                future = (executor.submit(function, *tasks[i]) if folder is None else
+                          executor.submit(_to_file, folder, function, *tasks[i]))
+            except BrokenProcessPool:
+                broken.extend([i, *todo])
+                return
+            futures[future] = i
+            if len(futures) >= window:
+                return
+
     try:
-        waiting = set(futures)
-        while waiting:
-            finished, waiting = wait(waiting, return_when=FIRST_COMPLETED)
+        submit()
+        while futures:
+            finished, _ = wait(futures, return_when=FIRST_COMPLETED)
             for future in finished:
-                i = futures[future]
+                i = futures.pop(future)
                 try:
                     result = future.result()
                 except BrokenProcessPool:
                     broken.append(i)
                     continue
                 except Exception as exc:  # the executor's failure, not a run's
-                    done[i] = lost(tasks[i], f"{type(exc).__name__}: {exc}")
+                    result = lost(tasks[i], f"{type(exc).__name__}: {exc}")
                 else:
-                    done[i] = result if folder is None else _from_file(result)
-                progress(done[i])
+                    result = result if folder is None else _from_file(result)
+                yield i, result
+            submit()
     except BaseException:
         for future in futures:
             future.cancel()

@@ -13,7 +13,7 @@ from ..status import Status
 from .files import atomic_write
 from .metrics import EQUILIBRIUM_TOLERANCE, startup_metrics
 
-__all__ = ["Results", "CSV_COLUMNS", "write_csv", "json_safe"]
+__all__ = ["Results", "CSV_COLUMNS", "write_csv", "write_parquet", "json_safe"]
 
 #: columns of ``dhmu simulate --csv`` after the time and the states
 CSV_SIGNALS = ("n_p_rpm", "n_t_rpm", "v_kmh", "lambda", "M_e_Nm", "M_p_Nm", "M_t_Nm",
@@ -30,6 +30,16 @@ def write_csv(path, header, rows) -> None:
         writer.writerow(header)
         writer.writerows([repr(float(x)) if isinstance(x, (float, np.floating)) else x
                           for x in row] for row in rows)
+
+
+def write_parquet(path, data: dict) -> None:
+    """A Parquet file of the columns ``data`` (name -> list), written whole or not at all;
+    needs pyarrow."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    with atomic_write(path, "wb") as fh:
+        pq.write_table(pa.table(data), fh)
 
 
 def json_safe(value):

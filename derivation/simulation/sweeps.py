@@ -22,24 +22,24 @@ numpy arrays, each run with its own step control); equilibrium times agree with
 :func:`~derivation.simulation.simulate` to a few grid steps, and runs still moving at the
 end are integrated again, tighter, until two results agree.
 
-The runs are split into chunks and handed to a ``concurrent.futures.Executor``:
-by default a process pool over all cores (``jobs``), or any executor passed as
-``executor``. A dask.distributed cluster works the same way::
+The runs are split into chunks (:mod:`.chunks`) and handed to a
+``concurrent.futures.Executor``: by default a process pool over all cores (``jobs``), or
+any executor passed as ``executor``, such as a dask.distributed cluster's (the
+``[cluster]`` extra; the workers need this package installed; each chunk is one task)::
 
     from dask.distributed import Client
-    client = Client("scheduler-address:8786")
-    table = sweep("paper", vary={"i_g": numpy.linspace(2, 5, 100_000)},
-                  executor=client.get_executor())
+    with Client("tcp://scheduler-host:8786") as client:
+        table = sweep("paper", vary={"i_g": numpy.linspace(2, 5, 10_000)},
+                      executor=client.get_executor())
 
-(the workers need this package installed; each chunk is one task).
+A sweep too large to hold in memory goes to a file instead, chunk by chunk, and can be
+resumed: :func:`derivation.simulation.sweep_files.sweep_to_file`.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-import os
-import sys
 from concurrent.futures import Executor
 from dataclasses import dataclass, fields
 from functools import cached_property
@@ -53,8 +53,10 @@ from ..models.params import SCALARS, ParameterError, Params
 from ..models.validation import integer
 from ..status import Status
 from .batch import simulate_batch
-from .pool import Interrupted, run_tasks
-from .results import write_csv
+from .chunks import CHUNK_SIZE, TABLE_SHARE, Runs, plan
+from .pool import Interrupted, run_tasks, slots
+from .progress import show_progress
+from .results import write_csv, write_parquet
 from .run import (
     EQUILIBRIA,
     FINITE,
@@ -66,26 +68,14 @@ from .run import (
 )
 
 __all__ = ["METRIC_COLUMNS", "SweepTable", "SweepInterrupted", "sweep", "sweep_values",
-           "check_sweep_size", "run_chunk"]
+           "sweep_tasks", "check_sweep_size", "run_chunk", "failed_rows"]
 
 #: the metrics of each row, in the order of the CSV columns after the varied parameters
 METRIC_COLUMNS = ("final_speed_kmh", "torque_equilibrium_time_s", "max_tractive_effort_kN",
                   "adhesion_ok", "energy_balance_rel_error", "engine_equilibrium_time_s",
                   "max_tractive_effort_time_s", "adhesion_limit_kN", "status", "message")
-#: most runs per chunk handed to the executor (a chunk is integrated as one batch)
-CHUNK_SIZE = 2500
-#: fewest runs per chunk worth a worker process
-MIN_CHUNK = 250
 #: bytes a row of the table holds per column (a Python float and its list slot, with room)
 ROW_BYTES_PER_COLUMN = 48
-#: bytes of the step history per run and iteration of the batch integrator (time, 3
-#: states and their derivatives, 7 signals; the list and the stacked arrays)
-HISTORY_BYTES = 256
-#: iterations a hard run takes (a descent held at the overrun takes ~3.5 per simulated s),
-#: and the most a chunk may take
-ITERATIONS_BASE, ITERATIONS_PER_S, MAX_ITERATIONS = 500, 5, 100_000
-#: the share of the memory limit for the table (the chunks in flight get the rest)
-TABLE_SHARE = 0.5
 
 _INTEGER_FIELDS = {f.name for f in fields(Params) if f.type in (int, "int")}
 
@@ -127,6 +117,10 @@ class SweepTable:
         or not at all."""
         write_csv(path, self.columns, zip(*(self.data[c] for c in self.columns), strict=True))
 
+    def to_parquet(self, path) -> None:
+        """Write the table as Parquet (needs pyarrow), whole or not at all."""
+        write_parquet(path, {c: self.data[c] for c in self.columns})
+
     def count(self, status) -> int:
         """How many runs ended with ``status`` (a Status or its word)."""
         return sum(s == str(status) for s in self.data["status"])
@@ -141,16 +135,23 @@ class SweepInterrupted(KeyboardInterrupt):
         self.table, self.total = table, total
 
 
-def check_sweep_size(runs: int, varied: int, what: str = "vary") -> None:
+def check_sweep_size(runs: int, varied: int, what: str = "vary",
+                     streamed: bool = False) -> None:
     """Refuse a sweep of ``runs`` runs of ``varied`` parameters whose table would not fit
-    :data:`derivation.limits.MEMORY_MB` (before any value is made)."""
+    :data:`derivation.limits.MEMORY_MB`, or, ``streamed`` to a file, of more runs than
+    :data:`derivation.limits.RUNS` (before any value is made)."""
+    if streamed:
+        limits.check(limits.RUNS, runs, f"{what}: runs")
+        return
     columns = varied + len(METRIC_COLUMNS)
     limits.check_memory(runs * columns * ROW_BYTES_PER_COLUMN / TABLE_SHARE,
                         f"{what}: {runs:g} runs")
 
 
-def sweep_values(params: Params, vary, mode: str = "grid") -> tuple:
-    """Check ``vary`` and return ``(names, values)``: one array of shape (runs,) per name.
+def sweep_values(params: Params, vary, mode: str = "grid", streamed: bool = False) -> Runs:
+    """Check ``vary`` and return its :class:`~.chunks.Runs`: for a sweep held in memory,
+    its table must fit :data:`derivation.limits.MEMORY_MB`; ``streamed`` (to a file), the
+    runs :data:`derivation.limits.RUNS`.
 
     ``mode='grid'`` takes every combination (the first name varies slowest),
     ``mode='zip'`` pairs the i-th values of equally long lists.
@@ -170,19 +171,17 @@ def sweep_values(params: Params, vary, mode: str = "grid") -> tuple:
     names = tuple(vary)
     for name in names:
         if hasattr(vary[name], "__len__") and not isinstance(vary[name], (str, bytes)):
-            check_sweep_size(len(vary[name]), len(names), f"vary: {name}")
+            check_sweep_size(len(vary[name]), len(names), f"vary: {name}", streamed)
     if mode == "grid":
         check_sweep_size(math.prod(len(v) if hasattr(v, "__len__") else 1
-                                   for v in vary.values()), len(names))
+                                   for v in vary.values()), len(names), streamed=streamed)
     columns = [_checked_values(params, name, vary[name]) for name in names]
     if mode == "zip":
         lengths = {name: len(c) for name, c in zip(names, columns, strict=True)}
         if len(set(lengths.values())) > 1:
             raise ParameterError(f"vary: mode 'zip' needs lists of equal length; got {lengths}")
-        values = columns
         combos = set(zip(*columns, strict=True)) if len(names) > 1 else set()
     else:
-        values = [c.ravel() for c in np.meshgrid(*columns, indexing="ij")]
         combos = set()
     # each value's range is checked at the extremes; rules between fields (all of them
     # comparisons of two fields) at every corner of the grid or every zipped row
@@ -192,7 +191,7 @@ def sweep_values(params: Params, vary, mode: str = "grid") -> tuple:
             params.replace(**{n: _scalar(n, v) for n, v in zip(names, combo, strict=True)})
         except ParameterError as exc:
             raise ParameterError(f"vary: {exc}") from None
-    return names, values
+    return Runs(names, tuple(columns), mode)
 
 
 def _checked_values(params: Params, name, values) -> np.ndarray:
@@ -246,8 +245,8 @@ def sweep(params="paper", vary=None, *, mode: str = "grid", t_end: float = 60.0,
         Where the chunks run instead (e.g. ``dask.distributed.Client.get_executor()``);
         ``jobs`` is then ignored.
     progress : bool, optional
-        Show a tqdm bar; default: when stderr is a terminal, ``CI`` is not set, and the
-        sweep takes more than about a second.
+        Show progress (:mod:`.progress`); default: a tqdm bar when stderr is a terminal
+        and ``CI`` is not set, after the first second.
     chunk_size : int
         Most runs per chunk (one task of the executor, integrated as one batch).
 
@@ -255,6 +254,24 @@ def sweep(params="paper", vary=None, *, mode: str = "grid", t_end: float = 60.0,
     -------
     SweepTable
     """
+    names, tasks = sweep_tasks(params, vary, mode, t_end, jobs, executor, chunk_size)
+    bar = show_progress(len(tasks.runs), progress)
+    try:
+        parts = run_tasks(run_chunk, tasks, jobs=slots(jobs), executor=executor,
+                          lost=lambda chunk, message: failed_rows(*chunk[1:3], message),
+                          progress=lambda part: bar.update(len(part["status"])))
+    except Interrupted as exc:
+        done = [exc.done[i] for i in sorted(exc.done)]
+        raise SweepInterrupted(_table(names, done), len(tasks.runs)) from None
+    finally:
+        bar.close()
+    return _table(names, parts)
+
+
+def sweep_tasks(params, vary, mode: str, t_end: float, jobs: int | None, executor,
+                chunk_size: int, streamed: bool = False) -> tuple:
+    """Check the arguments of :func:`sweep` and return ``(names, tasks)``: the varied
+    names and the chunk :class:`~.chunks.Tasks` for the executor or ``jobs`` processes."""
     params = as_params(params)
     t_end = check_t_end(t_end)
     if jobs is not None:
@@ -264,39 +281,10 @@ def sweep(params="paper", vary=None, *, mode: str = "grid", t_end: float = 60.0,
     if executor is not None and not isinstance(executor, Executor):
         raise UserError(f"executor must be a concurrent.futures.Executor; got "
                         f"{type(executor).__name__} {executor!r:.60}")
-    names, values = sweep_values(params, vary, mode)
-    n = len(values[0])
-    jobs = jobs or os.cpu_count() or 1
-    workers = 1 if executor is None and jobs == 1 else jobs
-    size, max_iterations = chunk_plan(t_end, workers, chunk_size)
-    count = -(-n // size)
-    if workers > 1:
-        count = max(count, min(workers, n // MIN_CHUNK))
-    bounds = np.linspace(0, n, max(count, 1) + 1).round().astype(int)
-    chunks = [(params, names, [v[a:b] for v in values], float(t_end), max_iterations)
-              for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    runs = sweep_values(params, vary, mode, streamed)
+    workers = 1 if executor is None and jobs == 1 else slots(jobs, executor)
     startup_batch_model(params)  # read or generated once, before the workers start
-    bar = _progress_bar(n, progress)
-    try:
-        parts = run_tasks(run_chunk, chunks, jobs=jobs, executor=executor,
-                          lost=lambda chunk, message: failed_rows(*chunk[1:3], message),
-                          progress=lambda part: bar.update(len(part["status"])))
-    except Interrupted as exc:
-        done = [exc.done[i] for i in sorted(exc.done)]
-        raise SweepInterrupted(_table(names, done), n) from None
-    finally:
-        bar.close()
-    return _table(names, parts)
-
-
-def chunk_plan(t_end: float, workers: int, chunk_size: int = CHUNK_SIZE) -> tuple:
-    """``(runs per chunk, iterations per chunk)`` so that the step history of the chunks
-    in flight stays within their share of :data:`derivation.limits.MEMORY_MB` (half of
-    it, over ``workers``), with room for the iterations of a hard run to ``t_end``."""
-    share = (1 - TABLE_SHARE) * limits.MEMORY_MB.value * 2**20 / workers
-    iterations = ITERATIONS_BASE + ITERATIONS_PER_S * t_end
-    size = max(1, min(chunk_size, int(share // (iterations * HISTORY_BYTES))))
-    return size, int(min(MAX_ITERATIONS, max(iterations, share // (size * HISTORY_BYTES))))
+    return runs.names, plan(params, runs, t_end, workers, chunk_size)
 
 
 def _table(names: tuple, parts: list) -> SweepTable:
@@ -354,22 +342,3 @@ def failed_rows(names: tuple, values: list, message: str) -> dict:
     data["status"] = [str(Status.FAILED)] * runs
     data["message"] = [str(message)] * runs
     return data
-
-
-class _NoBar:
-    def update(self, n):
-        pass
-
-    def close(self):
-        pass
-
-
-def _progress_bar(total: int, progress: bool | None):
-    """A tqdm bar shown after one second (so short sweeps stay silent), or a no-op."""
-    if progress is None:
-        progress = sys.stderr.isatty() and not os.environ.get("CI")
-    if not progress:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="run", delay=1.0, file=sys.stderr)
