@@ -5,7 +5,6 @@ with the number of runs."""
 import contextlib
 import csv
 import math
-import resource
 import subprocess
 import sys
 from pathlib import Path
@@ -146,24 +145,43 @@ def test_a_format_given_wins_over_the_suffix(tmp_path):
     assert (tmp_path / "out.parquet").read_text().startswith("i_g,final_speed_kmh,")
 
 
-def _peak_mib(runs: int, tmp_path) -> float:
-    """The peak memory (RSS) of the largest process of ``dhmu sweep`` of ``runs`` runs
-    streamed to CSV, the command and its two workers (``RUSAGE_CHILDREN`` of a process
-    that ran only that)."""
-    script = ("import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True); "
-              "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
-    res = subprocess.run([sys.executable, "-c", script, *DHMU, "sweep", "--vary",
-                          f"i_g=2:5:{runs}", "--jobs", "2", "--quiet", "--csv",
-                          str(tmp_path / f"{runs}.csv")],
+def _peak_mib(runs: int, tmp_path) -> tuple:
+    """The peak memory (resident set, MiB) of ``dhmu sweep`` of ``runs`` runs streamed to
+    CSV with two workers: of the command's own process, and of its largest worker."""
+    script = ("import resource, sys; from derivation.cli import main; "
+              "assert main(sys.argv[1:]) == 0; "
+              "print(*(resource.getrusage(w).ru_maxrss for w in "
+              "(resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)))")
+    res = subprocess.run([sys.executable, "-c", script, "sweep", "--vary", f"i_g=2:5:{runs}",
+                          "--jobs", "2", "--quiet", "--csv", str(tmp_path / f"{runs}.csv")],
                          capture_output=True, text=True, check=True)
     assert sum(1 for _ in open(tmp_path / f"{runs}.csv")) == runs + 1
-    return int(res.stdout) / 1024
+    return tuple(int(kib) / 1024 for kib in res.stdout.split())
 
 
 @pytest.mark.slow
 def test_the_memory_of_a_streamed_sweep_does_not_grow_with_its_runs(tmp_path):
-    """Ten times the runs, the same peak: a million runs fit the same few hundred MiB."""
-    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss > 0
-    small, large = _peak_mib(10_000, tmp_path), _peak_mib(100_000, tmp_path)
-    assert large < 300
-    assert large - small < 0.1 * small, (small, large)
+    """Ten times the runs, the same command process: holding the rows (as the sweep
+    behind ``--plot`` does) adds some 50 MiB per 90 000 runs; the workers' peak is that of
+    their chunks, at most half the memory limit over the workers by design
+    (:mod:`.chunks`) and in practice about 100 MiB."""
+    (parent_small, _), (parent_large, worker_large) = (_peak_mib(n, tmp_path)
+                                                       for n in (10_000, 100_000))
+    assert parent_large - parent_small < 8, (parent_small, parent_large)
+    assert parent_large < 300 and worker_large < 300, (parent_large, worker_large)
+
+
+def test_dhmu_sweep_parquet_streamed_and_with_a_plot(tmp_path, capsys):
+    pq = pytest.importorskip("pyarrow.parquet", reason="the [cluster] extra")
+    from derivation.cli import main
+
+    argv = ["sweep", "--vary", "i_g=2.5:4.5:12", "--jobs", "1", "--quiet", "--parquet"]
+    assert main([*argv, str(tmp_path / "streamed.parquet")]) == 0
+    assert main([*argv, str(tmp_path / "drawn.parquet"), "--plot",
+                 str(tmp_path / "p.png")]) == 0
+    assert capsys.readouterr().err == ""
+    streamed = pq.read_table(tmp_path / "streamed.parquet").to_pydict()
+    drawn = pq.read_table(tmp_path / "drawn.parquet").to_pydict()
+    assert streamed["i_g"] == list(VARY["i_g"]) and streamed == drawn
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["drawn.parquet", "p.png",
+                                                          "streamed.parquet"]

@@ -94,19 +94,16 @@ def sweep_to_file(path, params="paper", vary=None, *, fmt: str | None = None,
                 indices=[i for i in range(len(tasks)) if i not in done],
                 lost=lambda chunk, message: failed_rows(*chunk[1:3], message))) as results:
             for i, part in results:
-                spool.write(i, part, names)
-                summary.merge(SweepSummary.of_part(names, part))
+                summary.merge(spool.write(i, part, names))
                 bar.update(len(part["status"]))
+        bar.close()
+        spool.assemble(len(tasks), (*names, *METRIC_COLUMNS))
     except KeyboardInterrupt:
         raise StreamInterrupted(spool.kept(tasks), total, spool.folder) from None
     except OSError as exc:
         raise spool.failed(exc, tasks) from None
     finally:
         bar.close()
-    try:
-        spool.assemble(len(tasks), (*names, *METRIC_COLUMNS))
-    except OSError as exc:
-        raise spool.failed(exc, tasks) from None
     return summary
 
 
@@ -163,15 +160,17 @@ class _Spool:
                 done.add(int(part.stem))
         return summary, done
 
-    def write(self, i: int, part: dict, names: tuple) -> None:
-        """Chunk ``i``'s rows and their summary, each file whole."""
+    def write(self, i: int, part: dict, names: tuple) -> SweepSummary:
+        """Chunk ``i``'s rows and their summary (returned), each file whole."""
         columns = (*names, *METRIC_COLUMNS)
+        summary = SweepSummary.of_part(names, part)
         with atomic_write(self._part(i).with_suffix(".json")) as fh:
-            json.dump(SweepSummary.of_part(names, part).to_json(), fh)
+            json.dump(summary.to_json(), fh)
         if self.fmt == "csv":
             write_csv(self._part(i), columns, zip(*(part[c] for c in columns), strict=True))
         else:
             write_parquet(self._part(i), {c: part[c] for c in columns})
+        return summary
 
     def kept(self, tasks: Tasks) -> int:
         """How many runs the chunks written hold."""
