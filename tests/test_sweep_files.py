@@ -5,6 +5,7 @@ with the number of runs."""
 import contextlib
 import csv
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -152,9 +153,10 @@ def _peak_mib(runs: int, tmp_path) -> tuple:
               "assert main(sys.argv[1:]) == 0; "
               "print(*(resource.getrusage(w).ru_maxrss for w in "
               "(resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)))")
+    env = {**os.environ, "DHMU_CACHE_DIR": str(tmp_path / "cache")}  # filled before
     res = subprocess.run([sys.executable, "-c", script, "sweep", "--vary", f"i_g=2:5:{runs}",
                           "--jobs", "2", "--quiet", "--csv", str(tmp_path / f"{runs}.csv")],
-                         capture_output=True, text=True, check=True)
+                         capture_output=True, text=True, check=True, env=env)
     assert sum(1 for _ in open(tmp_path / f"{runs}.csv")) == runs + 1
     return tuple(int(kib) / 1024 for kib in res.stdout.split())
 
@@ -165,6 +167,7 @@ def test_the_memory_of_a_streamed_sweep_does_not_grow_with_its_runs(tmp_path):
     behind ``--plot`` does) adds some 50 MiB per 90 000 runs; the workers' peak is that of
     their chunks, at most half the memory limit over the workers by design
     (:mod:`.chunks`) and in practice about 100 MiB."""
+    _peak_mib(10, tmp_path)  # generates the code into the cache of these runs
     (parent_small, _), (parent_large, worker_large) = (_peak_mib(n, tmp_path)
                                                        for n in (10_000, 100_000))
     assert parent_large - parent_small < 8, (parent_small, parent_large)
