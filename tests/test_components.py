@@ -309,3 +309,30 @@ def _roundtrip(params, folder):
     path = folder / "again.toml"
     path.write_text(params.to_toml(), encoding="utf-8")
     return path
+
+
+@pytest.fixture(scope="module")
+def guarded_speed_ratio():
+    """lambda(theta_1, theta_3) as the generated code of the DHMU computes it."""
+    from derivation.models.assemble import dhmu_spec
+    from derivation.models.dhmu import lam
+
+    spec = dhmu_spec(load_params("paper"))
+    return sp.lambdify((spec.state[0], spec.state[2]), dict(spec.assignments)[lam])
+
+
+@pytest.mark.parametrize("omega_p", [1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0])
+def test_guarded_speed_ratio_error_bound(guarded_speed_ratio, omega_p):
+    """The guarded quotient lambda = w_t w_p/(w_p^2 + eps^2) of the generated code differs
+    from w_t/w_p by the relative error eps^2/(w_p^2 + eps^2), about eps^2/w_p^2 (1e-6 at
+    1 mrad/s, 1e-12 at 1 rad/s), computed here in exact rational arithmetic."""
+    from fractions import Fraction
+
+    from derivation.models.components.converter import OMEGA_EPS
+
+    omega_t = 0.6 * omega_p
+    exact = Fraction(omega_t) / Fraction(omega_p)
+    error = abs(float((Fraction(guarded_speed_ratio(omega_p, omega_t)) - exact) / exact))
+    bound = OMEGA_EPS**2 / (omega_p**2 + OMEGA_EPS**2)
+    ulp = 4 * np.finfo(float).eps
+    assert bound - ulp <= error <= bound + ulp  # the bound is the error, not a loose limit
