@@ -18,7 +18,7 @@ Outside the table (``lambda`` in [0, 1]):
   values ``mu(0)``, ``m_p(0)`` are held (Project Chrono's
   ``ChShaftsTorqueConverter`` also clamps a negative ratio to 0).
 * ``lambda > 1`` (turbine overruns the pump: coasting, downhill). The table ends at
-  the coupling point, so the overrun is a modelling choice (ASSUMED; producers publish
+  the runaway point (mu = 0), so the overrun is a modelling choice (ASSUMED; producers publish
   it as separate coast curves, which Simscape Driveline's torque converter, for one,
   takes as a table of its own). The law here keeps three properties:
 
