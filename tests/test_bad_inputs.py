@@ -56,7 +56,8 @@ def converter_with(**changes) -> str:
     """The paper set's TOML with the ``[converter]`` keys ``changes`` (values as TOML
     text, or lists and numbers)."""
     table = {**PAPER.converter.as_dict(), **changes}
-    table["source"] = table["source"] if "source" in changes else json.dumps(table["source"])
+    for key in ("law", "source"):
+        table[key] = table[key] if key in changes else json.dumps(table[key])
     lines = [f"{k} = {v}" for k, v in table.items()]
     return TOML.split("[converter]")[0] + "[converter]\n" + "\n".join(lines) + "\n"
 

@@ -24,12 +24,22 @@ from derivation.models.dhmu import omega_1, omega_2, t
 from derivation.models.params import load_params
 
 K = 18.4
+#: the default table with the dissipation-only overrun law (law = "table")
+TABLE = ConverterCharacteristic(lam=DEFAULT_CONVERTER.lam, mu=DEFAULT_CONVERTER.mu,
+                                m_p=DEFAULT_CONVERTER.m_p)
 
 
 def torques(char, w_p, w_t):
     M_p, M_t = converter_torques(char, K, omega_1, omega_2)
     subs = {omega_1: w_p, omega_2: w_t}
     return float(M_p.subs(subs)), float(M_t.subs(subs))
+
+
+def torque_arrays(char, w_p, w_t):
+    """(M_p, M_t) as numpy arrays over the arrays of speeds (lambdified once)."""
+    fn = sp.lambdify((omega_1, omega_2), converter_torques(char, K, omega_1, omega_2))
+    w_p, w_t = np.broadcast_arrays(np.asarray(w_p, dtype=float), np.asarray(w_t, dtype=float))
+    return tuple(np.broadcast_to(x, w_p.shape) for x in fn(w_p, w_t))
 
 
 def pump_torque_at_stall(w_p, m_p=1.0):
@@ -56,47 +66,98 @@ def test_interpolation_between_table_points():
     assert M_t == pytest.approx(mu * M_p, rel=1e-9)
 
 
-def test_continuous_and_braking_above_one():
+def test_table_law_continuous_and_braking_above_one():
     w_p = 120.0
-    below = torques(DEFAULT_CONVERTER, w_p, w_p * (1 - 1e-9))
-    above = torques(DEFAULT_CONVERTER, w_p, w_p * (1 + 1e-9))
+    below = torques(TABLE, w_p, w_p * (1 - 1e-9))
+    above = torques(TABLE, w_p, w_p * (1 + 1e-9))
     scale = pump_torque_at_stall(w_p)
     assert abs(below[0] - above[0]) < 1e-6 * scale
     assert abs(below[1] - above[1]) < 1e-6 * scale
     # lambda = 1.05: the pump coefficient falls as m_p(1)/lambda^2; the turbine reads the
     # table at 2 - lambda = 0.95 with its torque reversed (mu(1) = 0)
-    M_p, M_t = torques(DEFAULT_CONVERTER, w_p, 1.05 * w_p)
+    M_p, M_t = torques(TABLE, w_p, 1.05 * w_p)
     assert M_p == pytest.approx(pump_torque_at_stall(w_p, 0.50 / 1.05**2), rel=1e-9)
     assert M_t == pytest.approx(-0.40 * pump_torque_at_stall(w_p, 0.62), rel=1e-9)
     # braking grows with the overrun and is held beyond lambda = 2, the pump load falls
-    M_p, M_t = torques(DEFAULT_CONVERTER, w_p, 1.5 * w_p)
+    M_p, M_t = torques(TABLE, w_p, 1.5 * w_p)
     assert M_p == pytest.approx(pump_torque_at_stall(w_p, 0.50 / 1.5**2), rel=1e-9)
     assert M_t == pytest.approx(-1.68 * pump_torque_at_stall(w_p, 0.94), rel=1e-9)
-    M_p, M_t = torques(DEFAULT_CONVERTER, w_p, 3 * w_p)
+    M_p, M_t = torques(TABLE, w_p, 3 * w_p)
     assert M_p == pytest.approx(pump_torque_at_stall(w_p, 0.50 / 9), rel=1e-9)
     assert M_t == pytest.approx(-2.60 * pump_torque_at_stall(w_p), rel=1e-9)
 
 
-def test_overrun_pump_load_does_not_feed_the_governor_back():
+def test_table_law_pump_load_does_not_feed_the_governor_back():
     """Above lambda = 1 M_p falls with lambda at a fixed pump speed, and grows with the pump
     speed at a fixed turbine speed (M_p ~ omega_p^4/omega_t^2: doubling omega_p from an
     overrun of 2 to 1 multiplies it by 16, with m_p(1) = 0.5 at both ends of the check)."""
     w_p = 100.0
-    M_p = [torques(DEFAULT_CONVERTER, w_p, lam * w_p)[0] for lam in np.linspace(1, 3, 81)]
+    M_p = [torques(TABLE, w_p, lam * w_p)[0] for lam in np.linspace(1, 3, 81)]
     assert np.all(np.diff(M_p) < 0)
     w_t = 200.0
-    low, high = (torques(DEFAULT_CONVERTER, w, w_t)[0] for w in (100.0, 200.0))
+    low, high = (torques(TABLE, w, w_t)[0] for w in (100.0, 200.0))
     assert low == pytest.approx(pump_torque_at_stall(100.0, 0.5 / 4), rel=1e-9)
     assert high == pytest.approx(16 * low, rel=1e-9)
 
 
-def test_overrun_only_dissipates():
+def test_table_law_overrun_only_dissipates():
     """Converter loss M_p w_p - M_t w_t > 0 over the whole overrun range: the pump takes
     power (m_p > 0) and the turbine is braked (mu <= 0)."""
     lam = np.linspace(1.0, 3.0, 401)
-    ev = DEFAULT_CONVERTER.evaluate(lam)
+    ev = TABLE.evaluate(lam)
     assert np.all(ev["m_p"] > 0) and np.all(ev["mu"] <= 0)
     assert np.all(ev["m_p"] * (1 - ev["mu"] * lam) > 0)
+
+
+def test_engine_braking_law_by_hand():
+    """law = "engine_braking" (the default): each torque above lambda = 1 is
+    m(1) lambda^2 + (2 m(1) - m'(1)) (lambda - lambda^2), with the table's values and
+    left slopes at 1: m_p(1) = 0.5, m_p'(1) = (0.50 - 0.62)/0.05 = -2.4; the turbine's
+    mu m_p has (mu m_p)(1) = 0 and slope mu'(1) m_p(1) = (0 - 0.40)/0.05 * 0.5 = -4."""
+    w_p = 120.0
+    for lam in (1.05, 1.5, 3.0):
+        M_p, M_t = torques(DEFAULT_CONVERTER, w_p, lam * w_p)
+        m_p = 0.5 * lam**2 + (1.0 + 2.4) * (lam - lam**2)
+        m_t = 4.0 * (lam - lam**2)
+        assert M_p == pytest.approx(pump_torque_at_stall(w_p, m_p), rel=1e-9)
+        assert M_t == pytest.approx(pump_torque_at_stall(w_p, m_t), rel=1e-9)
+    # C1 at lambda = 1: values and slopes from both sides (central differences)
+    h, scale = 1e-6, pump_torque_at_stall(w_p)
+    left = [torques(DEFAULT_CONVERTER, w_p, w_p * (1 - k * h)) for k in (0, 1)]
+    right = [torques(DEFAULT_CONVERTER, w_p, w_p * (1 + k * h)) for k in (0, 1)]
+    for i in (0, 1):
+        assert abs(left[0][i] - right[0][i]) < 1e-9 * scale
+        slope_left = (left[0][i] - left[1][i]) / h
+        slope_right = (right[1][i] - right[0][i]) / h
+        assert slope_left == pytest.approx(slope_right, rel=1e-4)
+    assert DEFAULT_CONVERTER.pump_zero == pytest.approx(3.4 / 2.9, rel=1e-12)
+
+
+def test_engine_braking_power_flows_from_the_wheels_to_the_engine():
+    """Beyond lambda = 3.4/2.9 the pump torque is negative: the power M_p omega_p flows
+    into the engine shaft; the turbine takes more from the wheels (loss > 0)."""
+    lam = np.linspace(1.0, 20.0, 3801)
+    w_p = 100.0
+    M_p, M_t = torque_arrays(DEFAULT_CONVERTER, w_p, lam * w_p)
+    P_pump, P_turbine = M_p * w_p, M_t * lam * w_p  # power into the converter
+    assert np.all(P_turbine[1:] < 0)  # the turbine is braked from lambda = 1 on
+    beyond = lam > DEFAULT_CONVERTER.pump_zero + 1e-9
+    assert np.all(P_pump[beyond] < 0) and np.all(P_pump[~beyond] >= 0)
+    assert np.all(P_pump - P_turbine > 0)  # the loss: heat in the oil
+    share = DEFAULT_CONVERTER.evaluate(lam)["eta"]  # returned / taken, once it returns
+    assert np.allclose(share[beyond], P_pump[beyond] / P_turbine[beyond], rtol=1e-9)
+    assert np.all(share[~beyond] == 0)
+
+
+def test_engine_braking_pump_load_grows_with_the_pump_speed():
+    """At a fixed turbine speed the pump torque grows with the pump speed over the whole
+    overrun (the governor is not fed back): M_p = (3.4 nu - 2.9) K (n_t/100)^2 with
+    nu = omega_p/omega_t."""
+    w_t = 200.0
+    w_p = np.linspace(10.0, 200.0, 191)
+    M_p = torque_arrays(DEFAULT_CONVERTER, w_p, w_t)[0]
+    assert np.all(np.diff(M_p) > 0)
+    assert M_p == pytest.approx(pump_torque_at_stall(w_t, 3.4 * w_p / w_t - 2.9), rel=1e-9)
 
 
 def test_given_speed_ratio_symbol_is_used():

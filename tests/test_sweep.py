@@ -243,13 +243,18 @@ def test_the_step_history_of_the_chunks_in_flight_fits_their_share(t_end, worker
 
 
 def test_a_chunk_that_runs_out_of_its_iterations_says_how_to_raise_them():
-    """A descent of 30 per mille to 600 s takes some 2000 iterations at the sweep's
-    tolerance and still 175-340 at the tighter ones; a chunk allowed 150 fails it with
-    the reason, and the level run (about 100) is still right."""
+    """With the dissipation-only overrun law (law = "table"; with engine braking the same
+    descent needs no more iterations than the level run) a descent of 30 per mille to
+    600 s takes some 2000 iterations at the sweep's tolerance and still 175-340 at the
+    tighter ones; a chunk allowed 150 fails it with the reason, and the level run
+    (about 100) is still right."""
+    from derivation.models.components import ConverterCharacteristic
     from derivation.simulation.sweeps import run_chunk
 
+    c = PAPER.converter
+    kinked = PAPER.replace(converter=ConverterCharacteristic(lam=c.lam, mu=c.mu, m_p=c.m_p))
     values = [np.array([0.0, -30.0])]
-    rows = run_chunk(PAPER, ("gradient_permille",), values, 600.0, max_iterations=150)
+    rows = run_chunk(kinked, ("gradient_permille",), values, 600.0, max_iterations=150)
     assert rows["status"] == ["ok", "failed"]
     assert "150 iterations" in rows["message"][1] and "DHMU_MAX_MEMORY_MB" in rows["message"][1]
     assert abs(rows["final_speed_kmh"][0] - 26.64) < 0.01

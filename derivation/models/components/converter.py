@@ -18,38 +18,38 @@ Outside the table (``lambda`` in [0, 1]):
   values ``mu(0)``, ``m_p(0)`` are held (Project Chrono's
   ``ChShaftsTorqueConverter`` also clamps a negative ratio to 0).
 * ``lambda > 1`` (turbine overruns the pump: coasting, downhill). The table ends at
-  the runaway point (mu = 0), so the overrun is a modelling choice (ASSUMED; producers publish
-  it as separate coast curves, which Simscape Driveline's torque converter, for one,
-  takes as a table of its own). The law here keeps three properties:
+  the runaway point (mu = 0), so the overrun is a modelling choice (ASSUMED; producers
+  publish it as separate coast curves, which Simscape Driveline's torque converter, for
+  one, takes as a table of its own). Two laws are offered; both keep the torques
+  continuous at ``lambda = 1`` and the converter loss ``M_p omega_p - M_t omega_t``
+  positive, and both let the pump load grow with the pump speed at a fixed turbine
+  speed (the droop governor sees a stabilising load):
 
-  - *continuity*: both torques are continuous at ``lambda = 1``;
-  - *no feedback on the engine*: the pump coefficient falls with the overrun,
-    ``m_p = m_p(1)/lambda^2``, so ``dM_p/dlambda < 0``. At a fixed turbine speed
-    ``M_p ~ omega_p^4/omega_t^2`` then grows with the pump speed, as in traction,
-    and the droop governor sees a stabilising load. The quadratic decay keeps
-    ``M_p > 0``, so ``mu = M_t/M_p`` stays finite (a linear ``m_p(1) (2 - lambda)``
-    would unload the pump at ``lambda = 2``). (Reading the table at the
-    mirrored ratio ``2 - lambda`` would make ``m_p`` grow with the overrun: the engine
-    would slow, ``lambda`` grow further, and a descent without the freewheel run into a
-    relaxation oscillation around ``lambda = 1``.)
-  - *dissipation only*: the turbine is braked, more strongly with more overrun. Its
-    torque is the table read at the mirrored ratio ``lambda' = 2 - lambda``, as in
-    Project Chrono's ``ChShaftsTorqueConverter``, with the torque ratio reflected
-    through ``(1, mu(1))``: ``M_t = (2 mu(1) - mu(lambda')) m_p(lambda') K (n_p/100)^2``,
-    held at the stall values beyond ``lambda = 2``. :meth:`torque_ratio` returns
-    ``mu = M_t/M_p`` of this pair. For a table with ``mu(1) = 0`` (the default) the
-    turbine torque is ``<= 0`` and the pump torque ``> 0``, so the converter loss
-    ``M_p omega_p - M_t omega_t`` is positive: the overrunning converter only turns
-    the vehicle's and the engine's power into heat, it never feeds the engine.
-    Chrono instead flips the sign of both torques, which makes ``M_p`` jump at
-    ``lambda = 1`` for a fixed-stator table.
+  - ``law = "engine_braking"`` (:class:`EngineBrakingConverter`, the default): the
+    turbine drives the pump, as in a real converter in overrun. Written in the
+    turbine's speed, with ``nu = 1/lambda = omega_p/omega_t``, each torque is
+    ``c(nu) K (n_t/100)^2`` with ``c`` linear in ``nu``, fitted to the value and the
+    slope of the table at ``lambda = 1`` (so the torques are C1 there); in the pump's
+    speed that is ``m(lambda) = m(1) lambda^2 + (2 m(1) - m'(1)) (lambda - lambda^2)``.
+    The turbine is braked from ``lambda = 1`` on; the pump coefficient falls through 0
+    (at 1.17 for the default table) and the pump then drives the engine: power flows
+    from the wheels back to the engine (engine braking), less than the turbine takes.
+  - ``law = "table"`` (:class:`ConverterCharacteristic`): dissipation only. The pump
+    load falls as ``m_p(1)/lambda^2`` (never negative) and the turbine is braked by the
+    table read at the mirrored ratio ``lambda' = 2 - lambda`` (Project Chrono's
+    ``ChShaftsTorqueConverter``), with the torque ratio reflected through
+    ``(1, mu(1))``: ``M_t = (2 mu(1) - mu(lambda')) m_p(lambda') K (n_p/100)^2``,
+    held beyond ``lambda = 2``. The engine keeps driving the pump while the turbine
+    brakes the vehicle; no power reaches the engine.
 
 * ``omega_p -> 0``: ``lambda`` is computed as
   ``omega_t omega_p / (omega_p^2 + OMEGA_EPS^2)`` (never a division by zero; its
   relative error against ``omega_t/omega_p`` is ``OMEGA_EPS^2/(omega_p^2 + OMEGA_EPS^2)``:
   1e-6 at omega_p = 1 mrad/s, 1e-12 at 1 rad/s) and
   ``M_p`` carries ``omega_p |omega_p|``, so both torques vanish continuously
-  as the pump stops, whatever the turbine does. A backwards pump gets a
+  as the pump stops, whatever the turbine does (with ``engine_braking`` they fall from
+  their coast values, which go with ``omega_t^2``, to 0 within a few ``OMEGA_EPS`` of
+  the standing pump). A backwards pump gets a
   backwards torque (Chrono's "wrong impeller direction" flip).
 """
 
@@ -63,12 +63,12 @@ import numpy as np
 from ..._lazy import sp
 from ..validation import ParameterError, real_number
 
-__all__ = ["ConverterCharacteristic", "DEFAULT_CONVERTER", "LAWS", "OMEGA_EPS",
-           "converter_from", "converter_torques", "speed_ratio"]
+__all__ = ["ConverterCharacteristic", "DEFAULT_CONVERTER", "DEFAULT_LAW",
+           "EngineBrakingConverter", "LAWS", "OMEGA_EPS", "converter_from",
+           "converter_torques", "speed_ratio"]
 
 #: rad/s: the regularisation of lambda at a standing pump (Chrono guards |w| < 1e-8)
 OMEGA_EPS = 1e-6
-
 
 
 def _linear(xs, ys, x):
@@ -108,7 +108,7 @@ class ConverterCharacteristic:
     m_p: tuple
     source: str = ""
 
-    #: the name of this law in a parameter file (``law = "table"``, the default)
+    #: the name of this law in a parameter file (``law = "table"``)
     law = "table"
 
     def __post_init__(self):
@@ -141,6 +141,7 @@ class ConverterCharacteristic:
     def from_dict(cls, value: dict) -> ConverterCharacteristic:
         """From a parameter file's ``[converter]`` table: ``lam``, ``mu``, ``m_p`` and
         optionally ``source``."""
+        value = {k: v for k, v in value.items() if not (k == "law" and v == cls.law)}
         unknown = sorted(set(value) - {"lam", "mu", "m_p", "source"})
         missing = sorted({"lam", "mu", "m_p"} - set(value))
         if unknown or missing:
@@ -159,8 +160,8 @@ class ConverterCharacteristic:
 
     def as_dict(self) -> dict:
         """The ``[converter]`` table of a parameter file (:meth:`from_dict` reads it back)."""
-        return {"lam": list(self.lam), "mu": list(self.mu), "m_p": list(self.m_p),
-                "source": self.source}
+        return {"law": self.law, "lam": list(self.lam), "mu": list(self.mu),
+                "m_p": list(self.m_p), "source": self.source}
 
     def pump_coefficient(self, lam_expr):
         """``m_p(lambda)`` of eq. (7): linear in the table, ``m_p(1)/lambda^2`` above 1."""
@@ -178,6 +179,10 @@ class ConverterCharacteristic:
                    * lam_expr**2 / sp.Float(self.m_p[-1]))
         return sp.Piecewise((mu_m, lam_expr <= 1), (braking, True))
 
+    def turbine_coefficient(self, lam_expr):
+        """``M_t / (K (n_p/100)^2) = mu m_p``."""
+        return self.torque_ratio(lam_expr) * self.pump_coefficient(lam_expr)
+
     def efficiency(self, lam_expr):
         """``eta = mu lambda`` (for display; negative above 1 where the turbine is braked)."""
         return self.torque_ratio(lam_expr) * lam_expr
@@ -187,31 +192,101 @@ class ConverterCharacteristic:
         lam = sp.Symbol("lambda", real=True)
         return {name: sp.lambdify(lam, expr(lam), modules="numpy")
                 for name, expr in (("mu", self.torque_ratio), ("m_p", self.pump_coefficient),
+                                   ("m_t", self.turbine_coefficient),
                                    ("eta", self.efficiency))}
 
     def evaluate(self, lam_array) -> dict:
-        """``{'mu', 'm_p', 'eta'}`` as numpy arrays at the speed ratios ``lam_array``."""
+        """``{'mu', 'm_p', 'm_t', 'eta'}`` as numpy arrays at the speed ratios
+        ``lam_array`` (``m_t = M_t/(K (n_p/100)^2)``)."""
         lam_array = np.asarray(lam_array, dtype=float)
-        return {name: np.broadcast_to(fn(lam_array), lam_array.shape).astype(float)
-                for name, fn in self._numeric.items()}
+        with np.errstate(divide="ignore", invalid="ignore"):  # mu where m_p = 0: inf
+            return {name: np.broadcast_to(fn(lam_array), lam_array.shape).astype(float)
+                    for name, fn in self._numeric.items()}
+
+
+class EngineBrakingConverter(ConverterCharacteristic):
+    """The table, and in overrun a turbine that drives the pump (see the module notes).
+
+    Examples
+    --------
+    >>> c = EngineBrakingConverter(lam=(0, 1), mu=(2, 0), m_p=(1, 0.5))
+    >>> [float(c.pump_coefficient(x)) for x in (1, 2)]  # m_p(1) = 0.5, m_p'(1) = -0.5
+    [0.5, -1.0]
+    """
+
+    law = "engine_braking"
+
+    def _ends(self):
+        """m_p(1), m_p'(1), (mu m_p)(1), (mu m_p)'(1) from the last interval of the table."""
+        dlam = self.lam[-1] - self.lam[-2]
+        dm_p, dmu = (self.m_p[-1] - self.m_p[-2]) / dlam, (self.mu[-1] - self.mu[-2]) / dlam
+        m_p1, mu1 = self.m_p[-1], self.mu[-1]
+        return m_p1, dm_p, mu1 * m_p1, dmu * m_p1 + mu1 * dm_p
+
+    def _coast(self, lam_expr, which):
+        """``m(1) lambda^2 + (2 m(1) - m'(1))(lambda - lambda^2)`` of the pump (0) or the
+        turbine (1): C1 at lambda = 1."""
+        value, slope = self._ends()[2 * which:2 * which + 2]
+        return (sp.Float(value) * lam_expr**2
+                + sp.Float(2 * value - slope) * (lam_expr - lam_expr**2))
+
+    def pump_coefficient(self, lam_expr):
+        """``m_p``: the table up to 1, the coast branch above (negative beyond
+        :attr:`pump_zero`: the pump drives the engine)."""
+        lam_expr = sp.sympify(lam_expr)
+        return sp.Piecewise((_linear(self.lam, self.m_p, lam_expr), lam_expr <= 1),
+                            (self._coast(lam_expr, 0), True))
+
+    def turbine_coefficient(self, lam_expr):
+        """``M_t/(K (n_p/100)^2)``: ``mu m_p`` of the table up to 1, the coast branch above."""
+        lam_expr = sp.sympify(lam_expr)
+        table = _linear(self.lam, self.mu, lam_expr) * _linear(self.lam, self.m_p, lam_expr)
+        return sp.Piecewise((table, lam_expr <= 1), (self._coast(lam_expr, 1), True))
+
+    @cached_property
+    def pump_zero(self) -> float:
+        """The speed ratio above 1 where the pump torque changes sign."""
+        m_p1, dm_p = self._ends()[:2]
+        c = 2 * m_p1 - dm_p
+        return c / (c - m_p1)
+
+    def torque_ratio(self, lam_expr):
+        """``mu = M_t/M_p`` (infinite where the pump torque changes sign in overrun)."""
+        lam_expr = sp.sympify(lam_expr)
+        return sp.Piecewise((_linear(self.lam, self.mu, lam_expr), lam_expr <= 1),
+                            (self._coast(lam_expr, 1) / self._coast(lam_expr, 0), True))
+
+    def efficiency(self, lam_expr):
+        """Output over input power in the direction the power flows: ``mu lambda`` up to 1;
+        0 while both shafts give power to the oil; ``M_p omega_p/(M_t omega_t)`` once the
+        pump drives the engine (beyond :attr:`pump_zero`)."""
+        lam_expr = sp.sympify(lam_expr)
+        coast = sp.Max(lam_expr, sp.Float(self.pump_zero))  # no 0/0 in numpy's select
+        return sp.Piecewise(
+            (_linear(self.lam, self.mu, lam_expr) * lam_expr, lam_expr <= 1),
+            (0, lam_expr <= self.pump_zero),
+            (self._coast(coast, 0) / (self._coast(coast, 1) * coast), True))
 
 
 #: the characteristic laws a parameter file can choose with ``law = "..."`` in its
 #: ``[converter]`` table; each has ``from_dict``, ``as_dict``, ``pump_coefficient``,
 #: ``torque_ratio``, ``efficiency`` and ``evaluate``
-LAWS = {ConverterCharacteristic.law: ConverterCharacteristic}
+LAWS = {ConverterCharacteristic.law: ConverterCharacteristic,
+        EngineBrakingConverter.law: EngineBrakingConverter}
+#: the law of a ``[converter]`` table that names none
+DEFAULT_LAW = EngineBrakingConverter.law
 
 
 def converter_from(value):
     """The converter of a parameter file's ``[converter]`` table (its ``law``, default
-    ``"table"``, picks one of :data:`LAWS`), or a characteristic as it is."""
+    :data:`DEFAULT_LAW`, picks one of :data:`LAWS`), or a characteristic as it is."""
     if isinstance(value, tuple(LAWS.values())):
         return value
     if not isinstance(value, dict):
         raise ParameterError("converter must be a table with keys lam, mu, m_p (and source); "
                              f"got {type(value).__name__}")
     table = dict(value)
-    law = table.pop("law", ConverterCharacteristic.law)
+    law = table.pop("law", DEFAULT_LAW)
     if law not in LAWS:
         raise ParameterError(f"converter.law must be one of {', '.join(LAWS)}; got {law!r}")
     return LAWS[law].from_dict(table)
@@ -236,27 +311,26 @@ def converter_torques(char: ConverterCharacteristic, K, omega_p, omega_t, lam=No
     lam : sympy.Expr, optional
         The speed ratio to use, e.g. a symbol that generated code assigns from
         :func:`speed_ratio` once; default ``speed_ratio(omega_p, omega_t)``.
-    lam : sympy.Expr, optional
-        The speed ratio, if the caller names it (code generation does);
-        default :func:`speed_ratio` of ``omega_p``, ``omega_t``.
 
     Returns
     -------
     (M_p, M_t) : tuple of sympy.Expr
         ``M_p = m_p(lambda) K (n_p/100)^2`` with ``n_p = 30 omega_p/pi`` (sign of
-        ``omega_p``), ``M_t = mu(lambda) M_p``.
+        ``omega_p``), ``M_t = mu(lambda) M_p`` (:meth:`turbine_coefficient` times
+        ``K (n_p/100)^2``).
     """
     if lam is None:
-        lam = speed_ratio(omega_p, omega_t) if lam is None else lam
+        lam = speed_ratio(omega_p, omega_t)
     n_p_sq = (30 / (100 * sp.pi)) ** 2 * omega_p * sp.Abs(omega_p)  # (n_p/100)^2, signed
     M_p = char.pump_coefficient(lam) * K * n_p_sq
-    M_t = char.torque_ratio(lam) * M_p
+    M_t = char.turbine_coefficient(lam) * K * n_p_sq
     return M_p, M_t
 
 
 #: ASSUMED shape of a fixed-stator rail converter (docs/assumptions.md): stall torque
-#: ratio 2.6, best efficiency 0.882 at lambda = 0.6; relative pump coefficient.
-DEFAULT_CONVERTER = ConverterCharacteristic(
+#: ratio 2.6, best efficiency 0.882 at lambda = 0.6; relative pump coefficient; engine
+#: braking in overrun.
+DEFAULT_CONVERTER = EngineBrakingConverter(
     lam=(0, .1, .2, .3, .4, .5, .6, .7, .8, .85, .9, .95, 1.0),
     mu=(2.60, 2.43, 2.25, 2.07, 1.88, 1.68, 1.47, 1.23, 1.00, 0.86, 0.68, 0.40, 0.0),
     m_p=(1.00, 1.00, .99, .98, .96, .94, .91, .87, .82, .78, .72, .62, .50),
