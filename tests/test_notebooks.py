@@ -68,14 +68,51 @@ def test_executed_top_to_bottom(path):
             "(tools/execute_notebooks.py)")
 
 
+#: metadata keys that carry execution times: nbclient's and JupyterLab's ("execution"),
+#: the jupyterlab-execute-time extension's ("ExecuteTime"), papermill's ("papermill")
+TIMESTAMP_KEYS = {"execution", "ExecuteTime", "papermill"}
+
+
+def _timestamps(nb: dict) -> list[str]:
+    """Where a notebook carries execution times: 'notebook' or 'code cell N'."""
+    found = ["notebook"] if TIMESTAMP_KEYS & set(nb.get("metadata", {})) else []
+    found += [f"code cell {i + 1}" for i, cell in enumerate(_code_cells(nb))
+              if TIMESTAMP_KEYS & set(cell.get("metadata", {}))]
+    return found
+
+
 @notebook_param
 def test_no_execution_timestamps(path):
     """Stored metadata carries no execution times (a re-run with the same results changes
     no byte; tools/execute_notebooks.py leaves them out)."""
-    for i, cell in enumerate(_code_cells(_load(path))):
-        assert "execution" not in cell.get("metadata", {}), (
-            f"{_where(path, i, cell)}: execution timestamps in the metadata; run the "
-            "notebook with tools/execute_notebooks.py")
+    found = _timestamps(_load(path))
+    assert not found, (f"{path.name}: execution timestamps in the metadata of "
+                       f"{', '.join(found)}; run the notebook with tools/execute_notebooks.py")
+
+
+def test_the_executing_tool_stores_no_timestamps(tmp_path):
+    """tools/execute_notebooks.py runs a notebook and stores its outputs without
+    execution times, while the same run by nbclient's defaults records them."""
+    import importlib.util
+
+    import nbformat
+    from nbclient import NotebookClient
+
+    spec = importlib.util.spec_from_file_location("execute_notebooks",
+                                                  ROOT / "tools" / "execute_notebooks.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("print(6 * 7)")])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    path = tmp_path / "tiny.ipynb"
+    nbformat.write(nb, path)
+    assert tool.execute(path, timeout=60)
+    stored = _load(path)
+    assert _text(_code_cells(stored)[0]["outputs"][0]["text"]) == "42\n"
+    assert _timestamps(stored) == []
+    recorded = NotebookClient(nbformat.read(path, as_version=4), kernel_name="python3")
+    assert _timestamps(json.loads(nbformat.writes(recorded.execute()))) == ["code cell 1"]
 
 
 @notebook_param
