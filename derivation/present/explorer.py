@@ -74,7 +74,7 @@ class StartupExplorer:
         self.figure = Figure(figsize=figsize, dpi=dpi)
         FigureCanvasAgg(self.figure)
         startup_figure(self.results, detail_s=None, fig=self.figure)
-        self.figure.subplots_adjust(left=0.09, right=0.91, bottom=0.09, top=0.94, hspace=0.08)
+        self.figure.subplots_adjust(left=0.09, right=0.88, bottom=0.09, top=0.94, hspace=0.08)
         self._handle = None
         self._status = None
 

@@ -47,10 +47,9 @@ def startup_figure(res, detail_s: float | None = 10.0, fig=None):
         top.grid(alpha=0.3)
         bottom.grid(alpha=0.3)
         top.set_title("start-up (Fig. 4)" if col == 0 else f"first {t_max:g} s (Fig. 5)")
-        if col == 0:
-            top.legend(loc="upper right")
-            lines = bottom.get_lines() + speed.get_lines()
-            bottom.legend(lines, [ln.get_label() for ln in lines], loc="center right")
+        top.legend(loc="upper right")
+        lines = bottom.get_lines() + speed.get_lines()
+        bottom.legend(lines, [ln.get_label() for ln in lines], loc="lower right")
     return fig
 
 
@@ -86,6 +85,6 @@ def power_flow_figure(res, fig=None):
     ax.plot(t, s["P_e_W"] / 1e3, "k", lw=1.5, label="engine power M_e omega_1")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("power (kW)")
-    ax.legend(loc="upper right", fontsize="small")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")  # off the areas
     ax.grid(alpha=0.3)
     return fig

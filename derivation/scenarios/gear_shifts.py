@@ -23,7 +23,7 @@ from ..models.params import Params, initial_speeds
 from ..models.validation import ParameterError, real_number
 from ..simulation.hybrid import Guard, Mode, run_hybrid
 from ..simulation.systems import dhmu_system
-from .base import Scenario, ScenarioResult, axes, finish, finite, seconds, speeds
+from .base import Scenario, ScenarioResult, axes, finish, finite, seconds
 
 __all__ = ["GearBox", "VOITH_LIKE_4_SPEED", "gear_modes", "run_gears", "SCENARIO"]
 
@@ -150,14 +150,17 @@ def run(scenario, params: Params, t_end: float) -> ScenarioResult:
 def figure(res, fig=None):
     fig, (a, b) = axes(fig, 1, 2, (11, 4))
     run = res.run
-    speeds(a, res.runs, "run-up through the gears")
-    for sw in run.switches:
-        a.axvline(sw.t, color="0.7", lw=0.8, zorder=0)
+    a.plot(run.t, run.signals["v_kmh"], label="$v$ (left axis)")
+    for i, sw in enumerate(run.switches):
+        a.axvline(sw.t, color="0.7", lw=0.8, zorder=0, label="gear shift" if i == 0 else None)
+    finish(a, "t (s)", "v (km/h)", "run-up through the gears", legend=False)
     gear = np.array([int(m.split()[-1]) for m in run.mode])
     a2 = a.twinx()
-    a2.step(run.t, gear, "k:", where="post", lw=1)
+    a2.step(run.t, gear, "k:", where="post", lw=1, label="gear (right axis)")
     a2.set_ylabel("gear")
     a2.set_yticks(range(1, gear.max() + 1))
+    lines = [ln for ln in a.get_lines() + a2.get_lines() if not ln.get_label().startswith("_")]
+    a.legend(lines, [ln.get_label() for ln in lines], loc="center right", fontsize="small")
     b.plot(run.t, run.signals["n_p_rpm"], label="$n_p$ (engine)")
     b.plot(run.t, run.signals["n_t_rpm"], label="$n_t$ (turbine)")
     box = res.extra["gearbox"]
