@@ -201,3 +201,19 @@ def test_expression_read_errors_are_feedback_never_exceptions():
     for text in ("I_e + ", "(" * 20000, "9**9**9**9", "x = = y", "\\frac{", "\x00"):
         fb = check_expression(text, sp.Symbol("I_e"), name="x")
         assert not fb.correct and "could not read" in fb.message
+
+
+def test_a_multiple_choice_explains_the_chosen_option():
+    from derivation.check.exercises import check_choice
+
+    why = {"a": "right: the inertias are constant.", "b": "wrong: that needs I(phi).",
+           "c": "wrong: E_P is zero."}
+    right = check_choice(" A ", "a", name="Q1", explanations=why)
+    assert right.correct and right.message == "Q1: correct. right: the inertias are constant."
+    wrong = check_choice("b", "a", name="Q1", explanations=why)
+    assert not wrong.correct and wrong.message == "Q1: not yet. wrong: that needs I(phi)."
+    assert "right" not in wrong.message  # the right option is not given away
+    assert "choose one of a, b, c" in check_choice("d", "a", name="Q1", explanations=why).message
+    assert not check_choice(..., "a", name="Q1", explanations=why)
+    with pytest.raises(ValueError, match="correct"):
+        check_choice("a", "z", name="Q1", explanations=why)

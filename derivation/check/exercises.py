@@ -279,3 +279,40 @@ def _not_yet(name, ans, ref, d_ans, d_ref, is_eq, positive, voc, show, sampler) 
     text = f"{name}: not yet." + "".join(f"\n- {line}" for line in lines)
     text += "".join(f"\nHint: {h}" for h in hints[:2])
     return Feedback(False, text)
+
+
+def check_choice(answer, correct: str, *, name: str, explanations: dict) -> Feedback:
+    """Is the chosen option of a multiple-choice question the right one?
+
+    Parameters
+    ----------
+    answer : str
+        The student's option, a key of ``explanations`` (``"b"``; case and spaces are
+        ignored; ``...`` or None: not answered yet).
+    correct : str
+        The right option.
+    name : str
+        The question, as the message names it.
+    explanations : dict
+        Option -> why it is right or wrong; the message gives the chosen option's, so a
+        wrong choice is explained without giving the right one away.
+
+    Examples
+    --------
+    >>> why = {"a": "E_K does not depend on the angles.", "b": "It would need I(phi)."}
+    >>> check_choice("B", "a", name="dE_K/dphi", explanations=why)
+    ✗ dE_K/dphi: not yet. It would need I(phi).
+    """
+    options = {str(k).strip().lower(): str(v) for k, v in explanations.items()}
+    key = str(correct).strip().lower()
+    if not name or key not in options:
+        raise ValueError("name must be non-empty and correct one of the explanations' keys")
+    if answer is None or answer is Ellipsis:
+        return Feedback(False, f"{name}: {_NO_ANSWER}")
+    chosen = str(answer).strip().lower()
+    if chosen not in options:
+        return Feedback(False, f"{name}: choose one of {', '.join(sorted(options))}; "
+                               f"got {str(answer)[:20]!r}.")
+    if chosen == key:
+        return Feedback(True, f"{name}: correct. {options[chosen]}")
+    return Feedback(False, f"{name}: not yet. {options[chosen]}")
