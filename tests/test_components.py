@@ -352,8 +352,8 @@ def test_a_new_converter_law_is_picked_by_the_parameter_file(tmp_path, monkeypat
     monkeypatch.setitem(converter.LAWS, "weaker", Weaker)
     text = (DATA_DIR / "paper.toml").read_text(encoding="utf-8")
     path = tmp_path / "weaker.toml"
-    path.write_text(text.replace("[converter]", '[converter]\nlaw = "weaker"'),
-                    encoding="utf-8")
+    assert 'law = "engine_braking"' in text
+    path.write_text(text.replace('law = "engine_braking"', 'law = "weaker"'), encoding="utf-8")
     params = load_params(path)
     assert isinstance(params.converter, Weaker)
     assert load_params(_roundtrip(params, tmp_path)).converter == params.converter
