@@ -221,7 +221,8 @@ class EngineBrakingConverter(ConverterCharacteristic):
         dlam = self.lam[-1] - self.lam[-2]
         dm_p, dmu = (self.m_p[-1] - self.m_p[-2]) / dlam, (self.mu[-1] - self.mu[-2]) / dlam
         m_p1, mu1 = self.m_p[-1], self.mu[-1]
-        return m_p1, dm_p, mu1 * m_p1, dmu * m_p1 + mu1 * dm_p
+        ends = (m_p1, dm_p, mu1 * m_p1, dmu * m_p1 + mu1 * dm_p)
+        return tuple(float(f"{x:.12g}") for x in ends)  # -2.4, not -2.3999999999999977
 
     def _coast(self, lam_expr, which):
         """``m(1) lambda^2 + (2 m(1) - m'(1))(lambda - lambda^2)`` of the pump (0) or the
