@@ -21,9 +21,10 @@ Outside the table (``lambda`` in [0, 1]):
   the runaway point (mu = 0), so the overrun is a modelling choice (ASSUMED; producers
   publish it as separate coast curves, which Simscape Driveline's torque converter, for
   one, takes as a table of its own). Two laws are offered; both keep the torques
-  continuous at ``lambda = 1`` and the converter loss ``M_p omega_p - M_t omega_t``
-  positive, and both let the pump load grow with the pump speed at a fixed turbine
-  speed (the droop governor sees a stabilising load):
+  continuous at ``lambda = 1``, and with the default table (tests/test_components.py)
+  the converter loss ``M_p omega_p - M_t omega_t`` positive and a pump load that grows
+  with the pump speed at a fixed turbine speed (the droop governor sees a stabilising
+  load):
 
   - ``law = "engine_braking"`` (:class:`EngineBrakingConverter`, the default): the
     turbine drives the pump, as in a real converter in overrun. Written in the
