@@ -146,7 +146,7 @@ def _grades(course: Path) -> dict:
 def test_release_has_no_solutions(cycle):
     text = (cycle / "release" / ASSIGNMENT / CHAPTER.name).read_text(encoding="utf-8")
     for secret in ("BEGIN SOLUTION", "BEGIN HIDDEN TESTS", "I_5 / (i_g * i_d)**2",
-                   "f * m_t * g * R", "I_2red_expected", "mass_term"):
+                   "Q_2_answer = M_t - f", "I_2red_expected", "mass_term", 'answer_2_6 = "b"'):
         assert secret not in text, secret
     assert "Q_2_answer = ...  # your answer here" in text
 
