@@ -77,9 +77,9 @@ RUNS = Limit("runs", 1e8, "runs", "of one sweep streamed to a file, which holds 
 JOBS = Limit("jobs", 64, "worker processes", "each worker is a process with its own memory; "
              "more workers than cores only add memory")
 
-GRADE_MEMORY_MB = Limit("grade_memory_mb", 1536, "MiB", "address space of the worker process "
-                        "that checks one student's answer file (sympy and the models take "
-                        "about 400 MiB of it)")
+GRADE_MEMORY_MB = Limit("grade_memory_mb", 1024, "MiB", "address space a worker process may "
+                        "add while it checks one student's answer file (a check takes tens "
+                        "of MiB; the parser's limits keep every formula small)")
 GRADE_CPU_S = Limit("grade_cpu_s", 20, "s", "CPU time for one student's answer file, beyond "
                     "its wall-clock budget: a check stuck where that budget cannot stop it "
                     "ends its worker")

@@ -10,8 +10,9 @@ over a budget) gets rows with 0 points and the reason. A worker keeps the verdic
 lines it has checked (per model and line budget): the same line in another student's
 file gets the same verdict without a second check.
 
-Budgets (:func:`limit`): the worker's address space is capped (``RLIMIT_AS``), so an
-allocation beyond it fails in this file's check, and its CPU time per file is capped
+Budgets (:func:`limit`): the address space a worker may add for one file is capped
+(``RLIMIT_AS``), so an allocation beyond it fails in this file's check, and its CPU time
+per file is capped
 (``RLIMIT_CPU``: a check stuck where the wall-clock budget cannot interrupt it ends its
 worker, which the pool replaces; that file is then graded "lost").
 """
@@ -46,16 +47,27 @@ class Row:
 
 
 def limit(memory_mb: float, cpu_s: float) -> None:
-    """Cap this process at ``memory_mb`` of address space and ``cpu_s`` more CPU seconds."""
-    memory = int(memory_mb * 2**20)
+    """Let this process grow by at most ``memory_mb`` of address space and use ``cpu_s``
+    more CPU seconds (soft limits, raised again for the next file)."""
+    memory = _address_space() + int(memory_mb * 2**20)
     _, hard = resource.getrlimit(resource.RLIMIT_AS)
     if hard == resource.RLIM_INFINITY or memory < hard:
-        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+        resource.setrlimit(resource.RLIMIT_AS, (memory, hard))
     used = resource.getrusage(resource.RUSAGE_SELF)
     cpu = int(used.ru_utime + used.ru_stime + cpu_s) + 1
     _, hard = resource.getrlimit(resource.RLIMIT_CPU)
     if hard == resource.RLIM_INFINITY or cpu < hard:
         resource.setrlimit(resource.RLIMIT_CPU, (cpu, hard))
+
+
+def _address_space() -> int:
+    """The bytes of address space this process has now (Linux; 0 where unknown): a worker
+    forked from a large parent starts with the parent's."""
+    try:
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[0]) * resource.getpagesize()
+    except (OSError, ValueError, IndexError):
+        return 0
 
 
 def lost_rows(student: str, key, reason: str, verdict: str = "lost") -> list:
