@@ -1,10 +1,12 @@
 """Time ``dhmu grade`` of a synthetic class: N students with 20-line answer files.
 
-Run: .venv/bin/python benchmarks/bench_grade.py [--students 200] [--jobs 2]
+Run: .venv/bin/python benchmarks/bench_grade.py [--students 200] [--jobs 2] [--distinct]
 
 Each student's file holds the 20 relations of the DHMU that the key below asks for, each
 drawn (seeded by the student's number) from a correct form in one of several notations or
-a typical mistake, so that the files differ as a class's do. The whole ``dhmu grade``
+a typical mistake, so that the files differ as a class's do; ``--distinct`` ends every line
+with a comment naming the student, so that no two lines of the class are the same text
+and each worker checks every line (the worst case). The whole ``dhmu grade``
 process is timed (start-up, the key's model, every file checked in worker processes,
 the grade table and the feedback files written), with the machine's load average.
 """
@@ -59,10 +61,11 @@ def write_key(path: Path) -> None:
     path.write_text(f'model = "dhmu"\n{items}')
 
 
-def write_class(folder: Path, students: int) -> None:
+def write_class(folder: Path, students: int, distinct: bool = False) -> None:
     for n in range(students):
         rng = random.Random(n)
-        lines = [rng.choice(right if rng.random() < 0.75 else wrong)
+        tail = f"  % by student {n}" if distinct else ""
+        lines = [rng.choice(right if rng.random() < 0.75 else wrong) + tail
                  for right, wrong in LINES.values()]
         rng.shuffle(lines)
         (folder / f"student{n:03d}.txt").write_text("\n".join(lines) + "\n")
@@ -72,13 +75,15 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--students", type=int, default=200)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--distinct", action="store_true",
+                        help="no two lines of the class alike (every line checked)")
     args = parser.parse_args(argv)
     dhmu = Path(sys.executable).with_name("dhmu")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         (tmp / "class").mkdir()
         write_key(tmp / "key.toml")
-        write_class(tmp / "class", args.students)
+        write_class(tmp / "class", args.students, args.distinct)
         load = os.getloadavg()[0]
         t0 = time.perf_counter()
         done = subprocess.run([str(dhmu), "grade", str(tmp / "class"), "--key",
@@ -87,7 +92,8 @@ def main(argv=None) -> int:
         seconds = time.perf_counter() - t0
         rows = (tmp / "out" / "grades.csv").read_text().count("\n") - 1
         print(done.stdout.splitlines()[-1] if done.stdout else done.stderr)
-        print(f"dhmu grade: {args.students} students x {len(LINES)} lines, {args.jobs} jobs: "
+        kind = ", all lines distinct" if args.distinct else ""
+        print(f"dhmu grade: {args.students} students x {len(LINES)} lines{kind}, {args.jobs} jobs: "
               f"{seconds:.1f} s ({rows} rows, exit status {done.returncode}; load average "
               f"{load:.1f} before, {os.getloadavg()[0]:.1f} after)")
     return 0
