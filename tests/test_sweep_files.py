@@ -148,16 +148,19 @@ def test_a_format_given_wins_over_the_suffix(tmp_path):
 
 def _peak_mib(runs: int, tmp_path) -> tuple:
     """The peak memory (resident set, MiB) of ``dhmu sweep`` of ``runs`` runs streamed to
-    CSV with two workers: of the command's own process, and of its largest worker."""
+    CSV with two workers: of the command's own process (``VmHWM``: ``ru_maxrss`` would
+    keep the peak of the process it was forked from, this test's), and of its largest
+    worker (``RUSAGE_CHILDREN``)."""
     script = ("import resource, sys; from derivation.cli import main; "
               "assert main(sys.argv[1:]) == 0; "
-              "print(*(resource.getrusage(w).ru_maxrss for w in "
-              "(resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)))")
+              "hwm = next(l for l in open('/proc/self/status') if l.startswith('VmHWM:')); "
+              "print(hwm.split()[1], resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
     env = {**os.environ, "DHMU_CACHE_DIR": str(tmp_path / "cache")}  # filled before
     res = subprocess.run([sys.executable, "-c", script, "sweep", "--vary", f"i_g=2:5:{runs}",
                           "--jobs", "2", "--quiet", "--csv", str(tmp_path / f"{runs}.csv")],
                          capture_output=True, text=True, check=True, env=env)
     assert sum(1 for _ in open(tmp_path / f"{runs}.csv")) == runs + 1
+    assert res.stderr == "", res.stderr  # no warning (of a code cache not used)
     return tuple(int(kib) / 1024 for kib in res.stdout.split())
 
 
