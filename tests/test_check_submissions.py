@@ -391,7 +391,8 @@ HOSTILE = [
     ("I_2red = {x}", {"wrong"}),
     (r"\begin{bmatrix}" + " & ".join(["x"] * 13) + r"\end{bmatrix} = 1", REFUSED),
     ("a = b = c = d = e = f = g = h", {"wrong", "unchecked"}),
-    ("E_K = " + " + ".join(f"x_{k}" for k in range(800)), {"wrong"}),
+    # some 2 s of the 3 s budget on an idle 2-core machine: over it under load
+    ("E_K = " + " + ".join(f"x_{k}" for k in range(800)), {"wrong", "too_complex"}),
     ("d/dt(M_e) = 0", {"unchecked"}),  # a load's rate is not part of the model
     ("dE_K/dx = 0", {"unchecked", "wrong"}),
 ]
