@@ -87,11 +87,18 @@ def _shown(output: dict) -> str | None:
     return next((mime for mime in SHOWN_FIRST if mime in data), None)
 
 
+def _source_hidden(cell: dict) -> bool:
+    """Is the cell's source collapsed by its metadata (JupyterLab shows a placeholder)?"""
+    return cell.get("metadata", {}).get("jupyter", {}).get("source_hidden") is True
+
+
 def formulas_in(nb: dict) -> int:
     """Formulas of the stored notebook that JupyterLab typesets with MathJax.
 
-    Counted: the math of every markdown cell, and of every output shown as text/markdown or
-    text/latex (sympy's ``$\\displaystyle ...$`` is one). Each ``$...$`` or ``$$...$$``
+    Counted: the math of every markdown cell, except those whose source is collapsed
+    (``jupyter.source_hidden``), and of every output shown as text/markdown or text/latex
+    (sympy's ``$\\displaystyle ...$`` is one), collapsed or not: after Run All every output
+    shows (JupyterLab expands a cell's output when it runs). Each ``$...$`` or ``$$...$$``
     within a paragraph is one formula (MathJax makes one ``mjx-container`` of it), as is a
     ``\\begin{env}...\\end{env}`` outside dollars; an escaped ``\\$`` and dollars in code
     (backticks, fenced blocks) are not math. Math inside text/html outputs is not counted,
@@ -99,7 +106,7 @@ def formulas_in(nb: dict) -> int:
     """
     count = 0
     for cell in nb["cells"]:
-        if cell["cell_type"] == "markdown":
+        if cell["cell_type"] == "markdown" and not _source_hidden(cell):
             count += _count_math(_text(cell["source"]))
         for output in cell.get("outputs", []):
             mime = _shown(output)
@@ -254,13 +261,21 @@ MODEL_CELLS = """() => {
           || (cell.node.querySelector('.jp-InputPrompt')?.textContent.includes('*') ?? false),
   }));
 }"""
-#: what a solution cell shows: is its input, is its output replaced by a placeholder?
+#: is a cell's input, is its output collapsed: replaced by its placeholder, nothing of it
+#: shown (with both collapsed, JupyterLab hides the output's placeholder too)
 COLLAPSED = """cells => cells.map(i => {
   const cell = document.querySelectorAll('.jp-NotebookPanel .jp-Notebook .jp-Cell')[i];
   const shown = sel => [...cell.querySelectorAll(sel)].some(e => e.offsetParent !== null);
   return {input: shown('.jp-InputPlaceholder') && !shown('.jp-InputArea-editor'),
-          output: shown('.jp-OutputPlaceholder') && !shown('.jp-OutputArea-output')};
+          output: !!cell.querySelector('.jp-OutputPlaceholder')
+                  && !shown('.jp-OutputArea-output')};
 })"""
+#: the error outputs in JupyterLab's model of the notebook (collapsed outputs included):
+#: [cell index, the error's last line]
+ERRORS = """() => window.jupyterapp.shell.currentWidget.content.widgets.flatMap((cell, i) =>
+  cell.model.type !== 'code' ? [] : cell.model.outputs.toJSON()
+    .filter(out => out.output_type === 'error')
+    .map(out => [i, `${out.ename}: ${out.evalue}`]))"""
 
 
 @dataclass
@@ -367,13 +382,10 @@ def test_the_kernel_imports_this_checkout(lab):
 
 
 def test_no_error_output(chapter):
-    errors = chapter.page.evaluate("""() => {
-      const cells = [...document.querySelectorAll('.jp-NotebookPanel .jp-Notebook .jp-Cell')];
-      return cells.flatMap((cell, i) => [...cell.querySelectorAll(
-          '.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.error"]')]
-        .map(e => [i, e.textContent.trim().split('\\n').slice(-1)[0]]));
-    }""")
-    assert not errors, f"{chapter.path.name}: " + "; ".join(
+    """No cell raised: no error output in the notebook's model, none shown in the page."""
+    errors = chapter.page.evaluate(ERRORS)
+    shown = chapter.count('.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.error"]')
+    assert not errors and not shown, f"{chapter.path.name}: " + "; ".join(
         f"{_where(chapter.nb, i)} raised {text}" for i, text in errors)
 
 
@@ -402,8 +414,9 @@ def test_feedback_boxes_appear(chapter):
 
 
 def test_solutions_collapsed(chapter):
-    """Every solution cell shows its source and output collapsed (metadata
-    jupyter.source_hidden / outputs_hidden), when opened and after running."""
+    """Every solution cell opens with its source and output collapsed (metadata
+    jupyter.source_hidden / outputs_hidden); its source stays collapsed when it runs (its
+    output shows: JupyterLab's CodeCell.execute expands the output of a cell it runs)."""
     name, nb = chapter.path.name, chapter.nb
     solutions = solution_cells(nb)
     exercises = sum(len(EXERCISE.findall(_text(c["source"])))
@@ -411,12 +424,13 @@ def test_solutions_collapsed(chapter):
     assert solutions or not exercises, (
         f"{name}: {exercises} exercises but no cell marked as a solution "
         "(metadata nbgrader.solution = true)")
+    for i, state in zip(solutions, chapter.collapsed_at_open, strict=True):
+        assert state["input"], f"{name}, {_where(nb, i)}: source shown when opened"
+        if nb["cells"][i].get("outputs"):
+            assert state["output"], f"{name}, {_where(nb, i)}: output shown when opened"
     after_run = chapter.page.evaluate(COLLAPSED, solutions)
-    for when, states in (("when opened", chapter.collapsed_at_open), ("after Run All", after_run)):
-        for i, state in zip(solutions, states, strict=True):
-            assert state["input"], f"{name}, {_where(nb, i)}: source shown {when}"
-            if nb["cells"][i].get("outputs"):
-                assert state["output"], f"{name}, {_where(nb, i)}: output shown {when}"
+    for i, state in zip(solutions, after_run, strict=True):
+        assert state["input"], f"{name}, {_where(nb, i)}: source shown after Run All"
 
 
 #: the explorer's reported state: its status line and its figure (the image of its cell)
@@ -445,3 +459,28 @@ def test_explorer_slider_redraws(chapter):
           const [now, img] = ({EXPLORER_STATE})();
           return now !== text && img !== src;
         }}""", arg=before, timeout=2000)
+
+
+def test_the_stored_counts():
+    """The counting rules of formulas_in, images_in and feedback_calls_in on a made-up
+    notebook."""
+    markdown = ("Inline $a$, display $$b$$, an \\$5 note, `code $c$`, and\n"
+                "\\begin{align} d \\end{align}; a lone $ sign\n\nends no formula $e$.")
+    nb = {"cells": [
+        {"cell_type": "markdown", "metadata": {}, "source": markdown},
+        {"cell_type": "markdown", "metadata": {"jupyter": {"source_hidden": True}},
+         "source": "$f$"},
+        {"cell_type": "code", "metadata": {}, "source": "fb = check_value(1, 1, name='x')\nfb",
+         "outputs": [
+             {"output_type": "execute_result", "data": {"text/latex": "$\\displaystyle g$",
+                                                        "text/plain": "g"}},
+             {"output_type": "display_data", "data": {"text/html": "$h$", "image/png": "",
+                                                      "text/plain": ""}},
+             {"output_type": "display_data", "data": {"image/png": "", "text/plain": ""}},
+         ]},
+        {"cell_type": "code", "metadata": {}, "outputs": [],
+         "source": "from derivation.check import exercises\nexercises.check_expression('a', 'a')"},
+    ]}
+    assert formulas_in(nb) == 5  # a, b, d, e (markdown), g (latex); not c, f, h
+    assert images_in(nb) == 1  # the second display shows its HTML
+    assert feedback_calls_in(nb) == 2
