@@ -284,6 +284,7 @@ class Chapter:
     nb: dict
     page: object
     collapsed_at_open: list[dict]
+    execution_counts: list
 
     def count(self, selector: str, at_least: int = 0) -> int:
         """Elements in the notebook, after waiting up to 5 s for ``at_least`` of them
@@ -304,18 +305,16 @@ def _wait_idle(page) -> None:
                  ).wait_for()
 
 
-def _run_all(page, name: str) -> None:
-    """Run > Run All Cells, then wait until every code cell has run in this kernel."""
+def _run_all(page) -> list:
+    """Run > Run All Cells, wait until no cell is running, return the execution counts of
+    the code cells."""
     page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
     page.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
     page.wait_for_function(f"() => ({MODEL_CELLS})().some(c => c.busy)", timeout=10_000)
     page.wait_for_function(f"() => !({MODEL_CELLS})().some(c => c.busy)",
                            timeout=RUN_TIMEOUT_S * 1000, polling=200)
     _wait_idle(page)
-    counts = [c["count"] for c in page.evaluate(MODEL_CELLS) if c["type"] == "code"]
-    assert counts == list(range(1, len(counts) + 1)), (
-        f"{name}: Run All did not run every code cell in order in a fresh kernel "
-        f"(execution counts {counts})")
+    return [c["count"] for c in page.evaluate(MODEL_CELLS) if c["type"] == "code"]
 
 
 def _screenshot(page, path: Path) -> None:
@@ -360,8 +359,7 @@ def chapter(request, lab, lab_page):
         assert cells == len(nb["cells"]), (
             f"{path.name}: {cells} of {len(nb['cells'])} cells in the page (windowing?)")
         collapsed = page.evaluate(COLLAPSED, solution_cells(nb))
-        _run_all(page, path.name)
-        yield Chapter(path, nb, page, collapsed)
+        yield Chapter(path, nb, page, collapsed, _run_all(page))
         _screenshot(page, path)
     finally:
         _close(page)
@@ -379,6 +377,13 @@ def test_the_kernel_imports_this_checkout(lab):
                           cwd=lab.root, capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert Path(done.stdout.strip()).resolve() == ROOT / "derivation" / "__init__.py"
+
+
+def test_every_code_cell_ran(chapter):
+    counts = chapter.execution_counts
+    assert counts == list(range(1, len(counts) + 1)), (
+        f"{chapter.path.name}: Run All did not run every code cell in order in a fresh "
+        f"kernel (execution counts {counts})")
 
 
 def test_no_error_output(chapter):
@@ -454,11 +459,17 @@ def test_explorer_slider_redraws(chapter):
     handle = page.locator(".jp-NotebookPanel .widget-slider .noUi-handle").first  # i_g
     handle.focus()
     page.keyboard.press("PageUp")
-    page.wait_for_function(
-        f"""([text, src]) => {{
-          const [now, img] = ({EXPLORER_STATE})();
-          return now !== text && img !== src;
-        }}""", arg=before, timeout=2000)
+    try:
+        page.wait_for_function(
+            f"""([text, src]) => {{
+              const [now, img] = ({EXPLORER_STATE})();
+              return now !== text && img !== src;
+            }}""", arg=before, timeout=2000)
+    except sync_api.TimeoutError:
+        now = page.evaluate(EXPLORER_STATE)
+        pytest.fail(f"{EXPLORER}: 2 s after PageUp on the gear ratio slider the explorer "
+                    f"still reports {now[0]!r} (before: {before[0]!r}), figure "
+                    f"{'unchanged' if now[1] == before[1] else 'redrawn'}")
 
 
 def test_the_stored_counts():
