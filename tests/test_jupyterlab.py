@@ -174,10 +174,11 @@ def _free_port() -> int:
 
 def _settings(folder: Path) -> None:
     """User settings of the temporary server: no windowing (every cell is in the DOM, so
-    it can be counted), the kernel shut down with its notebook, no news or update checks
-    (the network is closed)."""
+    it can be counted), no space after the last cell (a screenshot ends there), the kernel
+    shut down with its notebook, no news or update checks (the network is closed)."""
     for plugin, values in {
-        "notebook-extension/tracker": {"windowingMode": "none", "kernelShutdown": True},
+        "notebook-extension/tracker": {"windowingMode": "none", "kernelShutdown": True,
+                                       "scrollPastEnd": False},
         "apputils-extension/notification": {"fetchNews": "false", "checkForUpdates": False},
     }.items():
         path = folder / "@jupyterlab" / f"{plugin}.jupyterlab-settings"
@@ -318,12 +319,11 @@ def _run_all(page) -> list:
 
 
 def _screenshot(page, path: Path) -> None:
-    """The whole notebook in one picture: the window made as tall as its content."""
-    height = page.evaluate("""() => {
-      const scroller = document.querySelector('.jp-NotebookPanel .jp-WindowedPanel-outer');
-      return scroller.scrollHeight - scroller.clientHeight + window.innerHeight;
-    }""")
-    page.set_viewport_size({"width": 1280, "height": min(int(height), 16_000)})
+    """The whole notebook in one picture: the window made as tall as its content (the
+    settings leave no scrolling past the last cell)."""
+    scroller = page.locator(".jp-NotebookPanel .jp-WindowedPanel-outer")
+    extra = scroller.evaluate("e => { e.scrollTop = 0; return e.scrollHeight - e.clientHeight; }")
+    page.set_viewport_size({"width": 1280, "height": min(900 + extra, 16_000)})
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SCREENSHOTS / f"{path.stem}.png"), full_page=True)
     page.set_viewport_size({"width": 1280, "height": 900})
@@ -345,8 +345,8 @@ def _close(page) -> None:
 
 @pytest.fixture(scope="module", params=NOTEBOOKS, ids=[nb.stem for nb in NOTEBOOKS])
 def chapter(request, lab, lab_page):
-    """The chapter opened from the file browser and run through the UI; afterwards its
-    screenshot is taken and it is closed without saving, which shuts its kernel down."""
+    """The chapter opened from the file browser and run through the UI, its screenshot
+    taken; afterwards it is closed without saving, which shuts its kernel down."""
     path, page = request.param, lab_page
     nb = json.loads(path.read_text(encoding="utf-8"))
     try:
@@ -359,8 +359,9 @@ def chapter(request, lab, lab_page):
         assert cells == len(nb["cells"]), (
             f"{path.name}: {cells} of {len(nb['cells'])} cells in the page (windowing?)")
         collapsed = page.evaluate(COLLAPSED, solution_cells(nb))
-        yield Chapter(path, nb, page, collapsed, _run_all(page))
+        counts = _run_all(page)
         _screenshot(page, path)
+        yield Chapter(path, nb, page, collapsed, counts)
     finally:
         _close(page)
         for session in lab.api("/api/sessions") or []:
