@@ -1,16 +1,18 @@
 """Every chapter, run where students work: JupyterLab in a real browser.
 
-SLOW (about two minutes): one JupyterLab server (the pinned version, 127.0.0.1, a free port,
-a random token) serves copies of notebooks/*.ipynb from a temporary folder, with settings,
-configuration and runtime folders of its own. Playwright drives the system Chromium (no
-browser download; skipped with the reason where Chromium is missing, ``.ci/run`` installs
-it). Each chapter is opened in a new page, run with the menu's Run > Run All Cells, as a
-student would, and checked once the kernel is idle, in the manner of Galata (JupyterLab's
-own UI tests): no error output, at least as many rendered formulas, images and exercise
-feedback boxes as the stored notebook has, its solution cells collapsed; chapter 6's
-explorer answers a slider. A full-page screenshot of each chapter goes to
-build/screenshots/. The counts of the stored notebook are made from its JSON, independently
-of JupyterLab (:func:`formulas_in`, :func:`images_in`, :func:`feedback_calls_in`).
+SLOW (a few minutes: every chapter runs): one JupyterLab server (the pinned version,
+127.0.0.1, a free port, a random token) serves copies of notebooks/*.ipynb from a temporary
+folder, with settings, configuration and runtime folders of its own. Playwright drives the
+system Chromium (no browser download; skipped with the reason where Chromium is missing,
+``.ci/run`` installs it) in one page for the module. Each chapter is opened from the file
+browser, run with the menu's Run > Run All Cells, as a student would, and checked once the
+kernel is idle, in the manner of Galata (JupyterLab's own UI tests): every code cell ran, no
+error output, at least as many rendered formulas, images and exercise feedback boxes as the
+stored notebook has, its solution cells collapsed; chapter 6's explorer answers a slider.
+Then the chapter is closed, which shuts its kernel down. A full-page screenshot of each
+chapter goes to build/screenshots/. The counts of the stored notebook are made from its
+JSON, independently of JupyterLab (:func:`formulas_in`, :func:`images_in`,
+:func:`feedback_calls_in`).
 """
 
 from __future__ import annotations
@@ -156,7 +158,6 @@ class Lab:
     url: str
     token: str
     root: Path
-    log: Path
 
     def api(self, path: str, method: str = "GET"):
         request = urllib.request.Request(f"{self.url}{path}", method=method,
@@ -208,7 +209,7 @@ def lab(tmp_path_factory):
     with log.open("wb") as out:
         server = subprocess.Popen(cmd, env=env, cwd=root, stdout=out,
                                   stderr=subprocess.STDOUT, start_new_session=True)
-    lab = Lab(f"http://127.0.0.1:{port}", token, root, log)
+    lab = Lab(f"http://127.0.0.1:{port}", token, root)
     try:
         deadline = time.monotonic() + 60
         while True:
@@ -309,7 +310,7 @@ def _wait_idle(page) -> None:
 def _run_all(page) -> list:
     """Run > Run All Cells, wait until no cell is running, return the execution counts of
     the code cells."""
-    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).click()
     page.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
     page.wait_for_function(f"() => ({MODEL_CELLS})().some(c => c.busy)", timeout=10_000)
     page.wait_for_function(f"() => !({MODEL_CELLS})().some(c => c.busy)",
