@@ -63,6 +63,8 @@ SHOWN_FIRST = ["application/vnd.jupyter.widget-view+json", "text/html", "text/ma
                "text/latex", "image/svg+xml", "image/png", "image/jpeg", "image/gif",
                "application/javascript", "text/plain"]
 IMAGES = {"image/svg+xml", "image/png", "image/jpeg", "image/gif"}
+#: the exercise checks of derivation.check.exercises, each shown as a Feedback box
+CHECKS = {"check_value", "check_expression", "check_choice"}
 CODE = re.compile(r"^(`{3,}|~{3,}).*?^\1|`+[^`\n]*`+", re.MULTILINE | re.DOTALL)
 MATH = re.compile(r"""
     \\\$                                       # an escaped dollar, no math
@@ -125,9 +127,8 @@ def images_in(nb: dict) -> int:
 
 
 def feedback_calls_in(nb: dict) -> int:
-    """Calls of derivation.check.exercises' ``check_value`` / ``check_expression`` in the
-    code cells: each one's Feedback is shown as a ``div.dhmu-feedback`` (its
-    ``_repr_html_``)."""
+    """Calls of derivation.check.exercises' checks (:data:`CHECKS`) in the code cells: each
+    one's Feedback is shown as a ``div.dhmu-feedback`` (its ``_repr_html_``)."""
     calls = 0
     for cell in nb["cells"]:
         if cell["cell_type"] != "code":
@@ -136,7 +137,7 @@ def feedback_calls_in(nb: dict) -> int:
             if isinstance(node, ast.Call):
                 func = node.func
                 name = func.id if isinstance(func, ast.Name) else getattr(func, "attr", "")
-                calls += name in ("check_value", "check_expression")
+                calls += name in CHECKS
     return calls
 
 
@@ -492,8 +493,9 @@ def test_the_stored_counts():
              {"output_type": "display_data", "data": {"image/png": "", "text/plain": ""}},
          ]},
         {"cell_type": "code", "metadata": {}, "outputs": [],
-         "source": "from derivation.check import exercises\nexercises.check_expression('a', 'a')"},
+         "source": "from derivation.check import exercises\nexercises.check_expression('a', 'a')\n"
+                   "check_choice('b', 'b', name='q', explanations={})"},
     ]}
     assert formulas_in(nb) == 5  # a, b, d, e (markdown), g (latex); not c, f, h
     assert images_in(nb) == 1  # the second display shows its HTML
-    assert feedback_calls_in(nb) == 2
+    assert feedback_calls_in(nb) == 3
