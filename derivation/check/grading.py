@@ -5,8 +5,9 @@ equivalent form); where the instructor allows it, a fraction for a wrong answer 
 every diagnosed mistake is of a kind listed in ``partial`` (the product of their
 fractions: two wrong factors at 0.5 each give a quarter); nothing otherwise.
 
-In a notebook's autograder test cell :func:`award` prints the feedback and returns the
-points as the cell's value, which nbgrader reads as the cell's (partial) grade:
+In a notebook's autograder test cell :func:`award` shows the feedback (its box, as the
+exercise cells do) and returns the points as the cell's value, which nbgrader reads as the
+cell's (partial) grade:
 
 >>> from derivation.check.exercises import check_expression
 >>> answer = "b_1/2 * phi_1'"
@@ -53,8 +54,18 @@ def answered(*values) -> bool:
     return all(value is not Ellipsis and value is not None for value in values)
 
 
+def _show(result) -> None:
+    """The verdict as its feedback box in a notebook (rich display), as text elsewhere."""
+    try:
+        from IPython.display import display
+    except ImportError:  # no IPython: the text
+        print(result)
+    else:
+        display(result)
+
+
 def award(feedback, *answers, names, points: float, partial: dict | None = None):
-    """Print the verdicts of one exercise and return the points they earn together.
+    """Show the verdicts of one exercise and return the points they earn together.
 
     ``feedback`` is the list of the exercise's Feedback (or Report), each an equal share
     of ``points``; ``answers`` are the student's values, ``names`` name the checks. An
@@ -72,6 +83,6 @@ def award(feedback, *answers, names, points: float, partial: dict | None = None)
         print("\n".join(f"{name}: {_RECORDED}" for name in names))
         return None
     for one in feedback:
-        print(one)
+        _show(one)
     share = sum(credit(one.correct, kinds_of(one), partial) for one in feedback) / len(feedback)
     return round(points * share, 4)
