@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from .errors import UserError
 
 __all__ = ["Limit", "LIMITS", "T_END_S", "MEMORY_MB", "TABLE_POINTS", "TEXT_CHARS",
-           "EVALUATIONS", "PARAMS_FILE_KB", "RUNS", "JOBS",
+           "EVALUATIONS", "PARAMS_FILE_KB", "RUNS", "JOBS", "GRADE_MEMORY_MB", "GRADE_CPU_S",
            "check", "check_memory"]
 
 
@@ -77,9 +77,17 @@ RUNS = Limit("runs", 1e8, "runs", "of one sweep streamed to a file, which holds 
 JOBS = Limit("jobs", 64, "worker processes", "each worker is a process with its own memory; "
              "more workers than cores only add memory")
 
+GRADE_MEMORY_MB = Limit("grade_memory_mb", 1024, "MiB", "address space a worker process may "
+                        "add while it checks one student's answer file (a check takes tens "
+                        "of MiB; the parser's limits keep every formula small)")
+GRADE_CPU_S = Limit("grade_cpu_s", 20, "s", "CPU time for one student's answer file, beyond "
+                    "its wall-clock budget: a check stuck where that budget cannot stop it "
+                    "ends its worker")
+
 #: every limit, by name
 LIMITS = {limit.name: limit for limit in (T_END_S, MEMORY_MB, TABLE_POINTS, TEXT_CHARS,
-                                               EVALUATIONS, PARAMS_FILE_KB, RUNS, JOBS)}
+                                               EVALUATIONS, PARAMS_FILE_KB, RUNS, JOBS,
+                                               GRADE_MEMORY_MB, GRADE_CPU_S)}
 
 
 def check(limit: Limit, value: float, what: str) -> None:
