@@ -37,7 +37,7 @@ from .numbers import explain_ratio, rounding
 from .show import shower_for
 from .vocabulary import Unresolved, vocabulary
 
-__all__ = ["Feedback", "check_value", "check_expression"]
+__all__ = ["Feedback", "check_value", "check_expression", "check_choice"]
 
 
 @dataclass(frozen=True)
