@@ -8,7 +8,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -211,22 +210,8 @@ def test_atomic_write_keeps_the_previous_file_on_any_error(tmp_path):
         assert path.read_text() == "good\n" and _written(tmp_path) == ["result.csv"]
 
 
-@contextlib.contextmanager
-def _small_disk(where: Path, size: str = "128k"):
-    where.mkdir()
-    res = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)],
-                         capture_output=True, text=True)
-    if res.returncode:
-        pytest.skip(f"cannot mount a small tmpfs here ({res.stderr.strip() or 'not root'}); "
-                    "CI runs this as root")
-    try:
-        yield where
-    finally:
-        subprocess.run(["umount", "-l", str(where)], check=False)
-
-
-def test_a_full_disk_keeps_the_previous_file_and_says_so(tmp_path, capsys):
-    with _small_disk(tmp_path / "disk") as disk:
+def test_a_full_disk_keeps_the_previous_file_and_says_so(small_disk, capsys):
+    with small_disk("128k") as disk:
         good = disk / "out.csv"
         good.write_text("the previous good result\n")
         with contextlib.suppress(OSError), open(disk / "filler", "wb") as fh:

@@ -8,7 +8,6 @@ import math
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -84,23 +83,9 @@ def test_the_spool_of_another_sweep_is_replaced(tmp_path, monkeypatch):
     assert len(calls) == 4 and out.read_bytes() == _reference(tmp_path)
 
 
-@contextlib.contextmanager
-def _small_disk(where: Path, size: str = "256k"):
-    where.mkdir()
-    res = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)],
-                         capture_output=True, text=True)
-    if res.returncode:
-        pytest.skip(f"cannot mount a small tmpfs here ({res.stderr.strip() or 'not root'}); "
-                    "CI runs this as root")
-    try:
-        yield where
-    finally:
-        subprocess.run(["umount", "-l", str(where)], check=False)
-
-
-def test_a_disk_full_in_the_middle_keeps_the_chunks_and_the_same_call_resumes(tmp_path,
-                                                                             monkeypatch):
-    with _small_disk(tmp_path / "disk") as disk:
+def test_a_disk_full_in_the_middle_keeps_the_chunks_and_the_same_call_resumes(
+        small_disk, tmp_path, monkeypatch):
+    with small_disk("256k") as disk:
         filler = disk / "filler"
 
         def fill():
