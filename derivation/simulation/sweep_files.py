@@ -81,8 +81,8 @@ def sweep_to_file(path, params="paper", vary=None, *, fmt: str | None = None,
     """
     path = Path(path)
     fmt = output_format(path, fmt)
-    names, tasks = sweep_tasks(params, vary, mode, t_end, jobs, executor, chunk_size,
-                               streamed=True)
+    tasks = sweep_tasks(params, vary, mode, t_end, jobs, executor, chunk_size, streamed=True)
+    names = tasks.runs.names
     spool = _Spool(path, fmt, _fingerprint(tasks, fmt))
     tasks = spool.open(tasks)
     summary, done = spool.summary(names)
@@ -204,7 +204,7 @@ class _Spool:
 
 
 def _reason(exc: OSError) -> str:
-    """Why ``exc`` could not write: ``No space left on device``."""
-    if isinstance(exc, OutputError):  # "cannot write PATH: REASON (the previous ...)"
-        return str(exc).split(": ", 1)[-1].split(" (the previous")[0]
-    return exc.strerror or str(exc)
+    """Why ``exc`` could not write: ``No space left on device`` (for an
+    :class:`~.files.OutputError`, that of the error it was raised from)."""
+    cause = exc.__cause__ if isinstance(exc, OutputError) and exc.__cause__ else exc
+    return getattr(cause, "strerror", None) or str(cause)

@@ -53,7 +53,7 @@ from ..models.params import SCALARS, ParameterError, Params
 from ..models.validation import integer
 from ..status import Status
 from .batch import simulate_batch
-from .chunks import CHUNK_SIZE, TABLE_SHARE, Runs, plan
+from .chunks import CHUNK_SIZE, TABLE_SHARE, Runs, Tasks, plan
 from .pool import Interrupted, run_tasks, slots
 from .progress import show_progress
 from .results import write_csv, write_parquet
@@ -254,7 +254,8 @@ def sweep(params="paper", vary=None, *, mode: str = "grid", t_end: float = 60.0,
     -------
     SweepTable
     """
-    names, tasks = sweep_tasks(params, vary, mode, t_end, jobs, executor, chunk_size)
+    tasks = sweep_tasks(params, vary, mode, t_end, jobs, executor, chunk_size)
+    names = tasks.runs.names
     bar = show_progress(len(tasks.runs), progress)
     try:
         parts = run_tasks(run_chunk, tasks, jobs=slots(jobs), executor=executor,
@@ -269,9 +270,9 @@ def sweep(params="paper", vary=None, *, mode: str = "grid", t_end: float = 60.0,
 
 
 def sweep_tasks(params, vary, mode: str, t_end: float, jobs: int | None, executor,
-                chunk_size: int, streamed: bool = False) -> tuple:
-    """Check the arguments of :func:`sweep` and return ``(names, tasks)``: the varied
-    names and the chunk :class:`~.chunks.Tasks` for the executor or ``jobs`` processes."""
+                chunk_size: int, streamed: bool = False) -> Tasks:
+    """Check the arguments of :func:`sweep` and return the chunk :class:`~.chunks.Tasks`
+    for the executor or ``jobs`` processes."""
     params = as_params(params)
     t_end = check_t_end(t_end)
     if jobs is not None:
@@ -284,7 +285,7 @@ def sweep_tasks(params, vary, mode: str, t_end: float, jobs: int | None, executo
     runs = sweep_values(params, vary, mode, streamed)
     workers = 1 if executor is None and jobs == 1 else slots(jobs, executor)
     startup_batch_model(params)  # read or generated once, before the workers start
-    return runs.names, plan(params, runs, t_end, workers, chunk_size)
+    return plan(params, runs, t_end, workers, chunk_size)
 
 
 def _table(names: tuple, parts: list) -> SweepTable:
